@@ -3,7 +3,9 @@
 #include <vdbseg/Error.h>
 
 #include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_sort.h>
 
 #include <algorithm>
 #include <functional>
@@ -36,12 +38,42 @@ void requireWellFormed(const NeighborGraph& graph)
     }
 }
 
-bool lists(const NeighborGraph& graph, std::uint32_t i, std::uint32_t j)
+/// The neighbour lists of the flagged rows sorted by index, so that "does j
+/// list i" is a binary search: a linear scan of row j for every edge (i, j)
+/// made the symmetrization quadratic in the degree (5 of the 6.7 s of the
+/// automatic seeds on 200k points at 40 neighbours).
+class SortedRows
 {
-    const auto first = graph.indices.begin() + static_cast<std::ptrdiff_t>(graph.offsets[i]);
-    const auto last = graph.indices.begin() + static_cast<std::ptrdiff_t>(graph.offsets[i + 1]);
-    return std::find(first, last, j) != last;
-}
+public:
+    SortedRows(const NeighborGraph& graph, const std::vector<char>& rows) : mOffsets(graph.size() + 1, 0)
+    {
+        const std::size_t n = graph.size();
+        for (std::size_t i = 0; i < n; ++i) mOffsets[i + 1] = mOffsets[i] + (rows[i] ? graph.degree(i) : 0);
+        mIndices.resize(mOffsets[n]);
+        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1024),
+                          [&](const tbb::blocked_range<std::size_t>& range) {
+            for (std::size_t i = range.begin(); i < range.end(); ++i) {
+                if (!rows[i]) continue;
+                const auto first = graph.indices.begin() + static_cast<std::ptrdiff_t>(graph.offsets[i]);
+                const auto last = graph.indices.begin() + static_cast<std::ptrdiff_t>(graph.offsets[i + 1]);
+                const auto out = mIndices.begin() + static_cast<std::ptrdiff_t>(mOffsets[i]);
+                std::sort(out, std::copy(first, last, out));
+            }
+        });
+    }
+
+    /// Whether flagged row @a i lists @a j.
+    bool lists(std::uint32_t i, std::uint32_t j) const
+    {
+        const auto first = mIndices.begin() + static_cast<std::ptrdiff_t>(mOffsets[i]);
+        const auto last = mIndices.begin() + static_cast<std::ptrdiff_t>(mOffsets[i + 1]);
+        return std::binary_search(first, last, j);
+    }
+
+private:
+    std::vector<std::size_t> mOffsets;
+    std::vector<std::uint32_t> mIndices;
+};
 
 } // namespace
 
@@ -49,37 +81,66 @@ NeighborGraph symmetricRows(const NeighborGraph& graph, const std::vector<char>&
 {
     requireWellFormed(graph);
     const std::size_t n = graph.size();
+    const SortedRows sorted(graph, rows);
 
-    // Row i: its own list, plus every j that lists i without i listing j, so
-    // that (for lists without repeats) the counts are exact and no temporary
-    // copy of twice the edges is needed.
-    std::vector<std::size_t> count(n, 0);
-    for (std::uint32_t i = 0; i < n; ++i) {
-        if (rows[i]) count[i] += graph.degree(i);
-        for (std::size_t e = graph.offsets[i]; e < graph.offsets[i + 1]; ++e) {
-            const std::uint32_t j = graph.indices[e];
-            if (rows[j] && !lists(graph, j, i)) ++count[j];
+    // Row j: its own list, plus every i that lists j without j listing it.
+    // Those unreturned edges are few (about one in ten of a k-NN graph), so
+    // they are gathered in parallel and sorted, instead of a second copy of
+    // every edge; the sort makes the rows independent of the thread count.
+    struct Reverse
+    {
+        std::uint32_t row, neighbor;
+        float distance;
+        bool operator<(const Reverse& other) const
+        {
+            return row != other.row ? row < other.row : neighbor < other.neighbor;
         }
+    };
+    tbb::enumerable_thread_specific<std::vector<Reverse>> found;
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1024),
+                      [&](const tbb::blocked_range<std::size_t>& range) {
+        std::vector<Reverse>& local = found.local();
+        for (std::size_t i = range.begin(); i < range.end(); ++i) {
+            for (std::size_t e = graph.offsets[i]; e < graph.offsets[i + 1]; ++e) {
+                const std::uint32_t j = graph.indices[e];
+                if (rows[j] && !sorted.lists(j, static_cast<std::uint32_t>(i))) {
+                    local.push_back({j, static_cast<std::uint32_t>(i), graph.distances[e]});
+                }
+            }
+        }
+    });
+    std::vector<Reverse> reverse;
+    for (const std::vector<Reverse>& local : found) reverse.insert(reverse.end(), local.begin(), local.end());
+    tbb::parallel_sort(reverse.begin(), reverse.end());
+
+    std::vector<std::size_t> count(n, 0), reverseBegin(n + 1, 0);
+    for (const Reverse& edge : reverse) ++reverseBegin[edge.row + 1];
+    for (std::size_t i = 0; i < n; ++i) {
+        count[i] = (rows[i] ? graph.degree(i) : 0) + reverseBegin[i + 1];
+        reverseBegin[i + 1] += reverseBegin[i];
     }
     NeighborGraph symmetric;
     symmetric.offsets.assign(n + 1, 0);
     for (std::size_t i = 0; i < n; ++i) symmetric.offsets[i + 1] = symmetric.offsets[i] + count[i];
     symmetric.indices.resize(symmetric.offsets[n]);
     symmetric.distances.resize(symmetric.offsets[n]);
-    std::vector<std::size_t> next(symmetric.offsets.begin(), symmetric.offsets.end() - 1);
-    for (std::uint32_t i = 0; i < n; ++i) {
-        for (std::size_t e = graph.offsets[i]; e < graph.offsets[i + 1]; ++e) {
-            const std::uint32_t j = graph.indices[e];
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1024),
+                      [&](const tbb::blocked_range<std::size_t>& range) {
+        for (std::size_t i = range.begin(); i < range.end(); ++i) {
+            if (count[i] == 0) continue;
+            std::size_t out = symmetric.offsets[i];
             if (rows[i]) {
-                symmetric.indices[next[i]] = j;
-                symmetric.distances[next[i]++] = graph.distances[e];
+                for (std::size_t e = graph.offsets[i]; e < graph.offsets[i + 1]; ++e, ++out) {
+                    symmetric.indices[out] = graph.indices[e];
+                    symmetric.distances[out] = graph.distances[e];
+                }
             }
-            if (rows[j] && !lists(graph, j, i)) {
-                symmetric.indices[next[j]] = i;
-                symmetric.distances[next[j]++] = graph.distances[e];
+            for (std::size_t r = reverseBegin[i]; r < reverseBegin[i + 1]; ++r, ++out) {
+                symmetric.indices[out] = reverse[r].neighbor;
+                symmetric.distances[out] = reverse[r].distance;
             }
         }
-    }
+    });
 
     // Repeated neighbours (possible in hand-made lists) and self-loops go;
     // each row ends closest first, equal distances by index.
