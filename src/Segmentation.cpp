@@ -27,12 +27,17 @@ private:
 
 } // namespace
 
-float curvatureScale(const SurfaceGeometry& geometry, const GeometryOptions& options)
+float curvatureScale(const SurfaceGeometry& geometry, const GeometryOptions& options, float voxelSize)
 {
-    if (geometry.neighborhoodRadius > 0.f) return geometry.neighborhoodRadius;
-    // Fixed k: the radius of a disc holding k points at the mean spacing.
-    const float k = static_cast<float>(options.neighborhoods.k);
-    return std::max(geometry.meanSpacing, 1e-30f) * std::sqrt(k / 3.14159265f);
+    float scale = geometry.neighborhoodRadius;
+    if (!(scale > 0.f)) {
+        // Fixed k: the radius of a disc holding k points at the mean spacing.
+        const float k = static_cast<float>(options.neighborhoods.k);
+        scale = std::max(geometry.meanSpacing, 1e-30f) * std::sqrt(k / 3.14159265f);
+    }
+    const float defaultVoxelSize = VoxelSizeOptions{}.spacingFactor * geometry.meanSpacing;
+    if (voxelSize > defaultVoxelSize && defaultVoxelSize > 0.f) scale *= voxelSize / defaultVoxelSize;
+    return scale;
 }
 
 SegmentationResult segmentPointCloud(const PointCloud& cloud, const SeedSpec& seedSpec,
@@ -50,7 +55,9 @@ SegmentationResult segmentPointCloud(const PointCloud& cloud, const SeedSpec& se
         GeometryOptions geometryOptions = options.geometry;
         geometryOptions.keepNeighborGraph = true;
         result.geometry = estimateSurfaceGeometry(cloud, geometryOptions, interrupter);
-        result.curvatureScale = curvatureScale(result.geometry, options.geometry);
+        result.voxelSize = resolveVoxelSize(options.voxelSize, computeBounds(cloud).diagonal(),
+                                            result.geometry.meanSpacing);
+        result.curvatureScale = curvatureScale(result.geometry, options.geometry, result.voxelSize);
         result.speedCurvature =
             computeCurvatureMeasure(options.speedCurvature, result.geometry.curvatures.k1,
                                     result.geometry.curvatures.k2, result.curvatureScale);
@@ -70,10 +77,8 @@ SegmentationResult segmentPointCloud(const PointCloud& cloud, const SeedSpec& se
     openvdb::MaskGrid::Ptr shell;
     {
         StageTimer timer(result.seconds.grid);
-        const float diagonal = computeBounds(cloud).diagonal();
         ShellOptions shellOptions;
-        shellOptions.voxelSize =
-            resolveVoxelSize(options.voxelSize, diagonal, result.geometry.meanSpacing);
+        shellOptions.voxelSize = result.voxelSize;
         shellOptions.thickness = options.shellThickness;
         // Two samples one mean spacing s apart stay in one piece of shell
         // only if s <= (2 thickness + 1) voxels; below that the shell is an
@@ -94,7 +99,6 @@ SegmentationResult segmentPointCloud(const PointCloud& cloud, const SeedSpec& se
             options.maxMemoryBytes != 0 ? options.maxMemoryBytes : defaultMemoryBudget();
         shellOptions.fronts = result.seeds.size();
         shell = buildShell(positions, shellOptions, interrupter);
-        result.voxelSize = shellOptions.voxelSize;
         result.shellVoxels = shell->activeVoxelCount();
         const openvdb::Int32Grid::Ptr nearest = buildNearestSampleGrid(*shell, index, interrupter);
         result.curvatureField = extendPointValues(*nearest, result.speedCurvature, "curvature");

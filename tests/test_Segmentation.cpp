@@ -100,6 +100,29 @@ TEST(Segmentation, LabelsDoNotDependOnTheThreadCount)
     EXPECT_EQ(labels[0], labels[1]);
 }
 
+TEST(Segmentation, CoarseVoxelsMeasureCurvatureAtTheGridsScale)
+{
+    // Twice the default voxel size: before the measure's scale grew with it,
+    // the limb fronts of the creature ran into the body (Rand index error
+    // 0.17 on this sampling); now 0.0048, as at the default voxel size
+    // (docs/levelset.md, "Coarse voxels").
+    ShapeOptions shapeOptions;
+    shapeOptions.pointCount = 50'000;
+    shapeOptions.seed = 3;
+    const PointCloud cloud = generateShape("creature", shapeOptions);
+    const std::vector<std::int32_t>& truth = cloud.intAttributes.at("label");
+    SeedSpec seeds;
+    seeds.explicitSeeds = seedsFromLabels(cloud.positions, truth);
+    SegmentationOptions coarse;
+    coarse.voxelSize.spacingFactor = 2.f * VoxelSizeOptions{}.spacingFactor;
+    const SegmentationResult result = segmentPointCloud(cloud, seeds, coarse);
+    EXPECT_NEAR(result.voxelSize, coarse.voxelSize.spacingFactor * result.geometry.meanSpacing,
+                1e-6f * result.voxelSize);
+    EXPECT_FLOAT_EQ(result.curvatureScale,
+                    2.f * curvatureScale(result.geometry, SegmentationOptions{}.geometry));
+    EXPECT_LE(compareRegions(truth, result.labels).randIndexError, 0.02);
+}
+
 TEST(FeatureNormals, StepAtASharpEdgeWherePcaNormalsRamp)
 {
     // Two faces of a cube meeting at a right angle along the y axis.

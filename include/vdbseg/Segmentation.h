@@ -87,8 +87,13 @@ struct SegmentationResult
 /// @brief The length scale R that makes curvature measures dimensionless:
 ///        the adaptive neighbourhood radius of @a geometry, or for fixed-k
 ///        neighbourhoods the radius of a disc holding k points at the mean
-///        spacing (world units).
-float curvatureScale(const SurfaceGeometry& geometry, const GeometryOptions& options);
+///        spacing (world units); times voxelSize / h0 when the voxels are
+///        coarser than the default rule's h0 (VoxelSizeOptions::spacingFactor
+///        mean spacings), so that the measure describes the surface at the
+///        scale the fronts resolve it (docs/levelset.md, "Coarse voxels").
+/// @param voxelSize  the grid's voxel size, world units; 0: not yet known
+float curvatureScale(const SurfaceGeometry& geometry, const GeometryOptions& options,
+                     float voxelSize = 0.f);
 
 /// @brief Called every @a interval steps of the evolution with the step
 ///        number and the engine (e.g. to save snapshots of the fronts).

@@ -24,14 +24,6 @@ inline std::vector<std::string> splitList(const std::string& text)
     return items;
 }
 
-/// "50000,1000000" as numbers.
-inline std::vector<std::size_t> parseCounts(const std::string& text)
-{
-    std::vector<std::size_t> counts;
-    for (const std::string& item : splitList(text)) counts.push_back(std::stoull(item));
-    return counts;
-}
-
 /// A real scan and where its seeds come from.
 struct ScanInput
 {
@@ -85,6 +77,20 @@ inline ScanInput parseScanArgument(const std::string& text)
     if (colon == std::string::npos) return {text, {}};
     const std::string seeds = text.substr(colon + 1);
     return {text.substr(0, colon), seeds == "auto" ? std::filesystem::path() : std::filesystem::path(seeds)};
+}
+
+/// The scans of a program's --scan arguments: none given, the default scans
+/// present (defaultScans()); "none", no scan; else each parseScanArgument().
+inline std::vector<ScanInput> resolveScans(const std::vector<std::string>& arguments,
+                                           const std::filesystem::path& defaultFolder,
+                                           const std::filesystem::path& bunnySeeds)
+{
+    if (arguments.empty()) return defaultScans(sharedDataFolder(defaultFolder), bunnySeeds);
+    std::vector<ScanInput> scans;
+    for (const std::string& argument : arguments) {
+        if (argument != "none") scans.push_back(parseScanArgument(argument));
+    }
+    return scans;
 }
 
 } // namespace vdbseg::bench

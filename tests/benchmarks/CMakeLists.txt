@@ -42,7 +42,7 @@ if(VDBSEG_BENCH_PEERS)
       VDBSEG_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"
       VDBSEG_BENCH_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
     target_link_libraries(bench_pcl_region_growing PRIVATE
-      vdbseg::vdbseg nlohmann_json::nlohmann_json TBB::tbb ${PCL_LIBRARIES})
+      vdbseg::vdbseg CLI11::CLI11 nlohmann_json::nlohmann_json TBB::tbb ${PCL_LIBRARIES})
     vdbseg_set_warnings(bench_pcl_region_growing)
   endif()
 endif()
@@ -72,7 +72,7 @@ vdbseg_set_warnings(bench_evaluation)
 # bench_segmentation: the whole segment pipeline stage by stage, and the
 # level-set evolution against the fast-marching oracle (docs/benchmarks.md).
 add_executable(bench_segmentation bench_segmentation.cpp)
-target_link_libraries(bench_segmentation PRIVATE vdbseg::vdbseg nlohmann_json::nlohmann_json TBB::tbb)
+target_link_libraries(bench_segmentation PRIVATE vdbseg::vdbseg CLI11::CLI11 nlohmann_json::nlohmann_json TBB::tbb)
 target_compile_definitions(bench_segmentation PRIVATE
   VDBSEG_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"
   VDBSEG_BENCH_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")

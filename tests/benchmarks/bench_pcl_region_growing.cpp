@@ -12,6 +12,7 @@
 // (docs/benchmarks.md). Points in no cluster (clusters outside the size
 // limits, points no region reached) are unlabeled, which vdbseg's measures
 // count as one segment per point (SegmentationMetrics.h).
+#include "BenchArguments.h"
 #include "BenchInputs.h"
 #include "BenchSupport.h"
 
@@ -60,8 +61,7 @@ struct Arguments
     std::uint64_t sampleSeed = 1;
     std::vector<std::size_t> sizes{50'000, 1'000'000}; ///< speed clouds, as bench_segmentation
     std::string sizeShape = "creature";
-    std::vector<ScanInput> scans;     ///< empty: defaultScans()
-    bool noScans = false;
+    std::vector<std::string> scanArguments; ///< see resolveScans()
     std::vector<double> smoothness{3.0, 5.0, 8.0};
     std::vector<double> curvature{1.0, 0.1, 0.05};
     int threads = 2;
@@ -204,20 +204,10 @@ std::vector<Case> makeCases(const Arguments& args)
         cases.push_back({"generated", args.sizeShape + " " + std::to_string(n / 1000) + "k",
                          args.sizeShape, 0.0, n, std::nullopt, false});
     }
-    const std::vector<ScanInput> scans =
-        args.noScans ? std::vector<ScanInput>{}
-        : !args.scans.empty()
-            ? args.scans
-            : defaultScans(sharedDataFolder(VDBSEG_SHARED_DATA_DIR), VDBSEG_BENCH_SOURCE_DIR "/bunny_seeds.txt");
+    const std::vector<ScanInput> scans = resolveScans(args.scanArguments, VDBSEG_SHARED_DATA_DIR,
+                                                      VDBSEG_BENCH_SOURCE_DIR "/bunny_seeds.txt");
     for (const ScanInput& scan : scans) cases.push_back({"scan", scan.name(), "", 0.0, 0, scan, true});
     return cases;
-}
-
-std::vector<double> parseNumbers(const std::string& text)
-{
-    std::vector<double> values;
-    for (const std::string& item : splitList(text)) values.push_back(std::stod(item));
-    return values;
 }
 
 } // namespace
@@ -225,38 +215,28 @@ std::vector<double> parseNumbers(const std::string& text)
 int main(int argc, char** argv)
 {
     Arguments args;
-    for (int i = 1; i < argc; ++i) {
-        const std::string arg = argv[i];
-        const auto value = [&]() -> std::string { return i + 1 < argc ? argv[++i] : ""; };
-        if (arg == "--shapes") {
-            const std::string shapes = value();
-            args.shapes = shapes == "none" ? std::vector<std::string>{} : splitList(shapes);
-        }
-        else if (arg == "--noises") args.noises = splitList(value());
-        else if (arg == "--points") args.points = std::stoull(value());
-        else if (arg == "--sample-seed") args.sampleSeed = std::stoull(value());
-        else if (arg == "--sizes") args.sizes = parseCounts(value());
-        else if (arg == "--size-shape") args.sizeShape = value();
-        else if (arg == "--scan") {
-            const std::string scan = value();
-            if (scan == "none") args.noScans = true;
-            else args.scans.push_back(parseScanArgument(scan));
-        } else if (arg == "--smoothness") args.smoothness = parseNumbers(value());
-        else if (arg == "--curvature") args.curvature = parseNumbers(value());
-        else if (arg == "--threads") args.threads = std::stoi(value());
-        else if (arg == "--json") args.json = value();
-        else {
-            const bool help = arg == "--help" || arg == "-h";
-            std::fprintf(help ? stdout : stderr,
-                         "usage: bench_pcl_region_growing [--shapes a,b|none] [--noises 0,0.002] "
-                         "[--points N] [--sample-seed S] [--sizes N,N] [--size-shape NAME] "
-                         "[--scan FILE ... | --scan none] [--smoothness DEG,DEG] "
-                         "[--curvature T,T] [--threads T] [--json OUT]\n"
-                         "  --sizes 0: no speed clouds; the sweep runs on the quality clouds and "
-                         "the scans, the speed clouds get the tutorial's parameters only\n");
-            return help ? 0 : 2;
-        }
-    }
+    CLI::App app{"PCL's region-growing segmentation (the tutorial's parameters and a sweep) on the "
+                 "points of bench_quality and bench_segmentation, scored like vdbseg; prints a "
+                 "Markdown table and asserts nothing (docs/benchmarks.md)"};
+    app.add_option("--shapes", args.shapes, "Quality shapes, comma-separated; 'none': no quality cloud")
+        ->delimiter(',');
+    app.add_option("--noises", args.noises, "Noise levels of the quality clouds")->delimiter(',');
+    app.add_option("--points", args.points, "Points of each quality cloud")->check(CLI::PositiveNumber);
+    app.add_option("--sample-seed", args.sampleSeed, "Sampling seed of the quality clouds");
+    app.add_option("--sizes", args.sizes,
+                   "Points of the speed clouds (tutorial parameters only); 0: none")
+        ->delimiter(',');
+    app.add_option("--size-shape", args.sizeShape, "Shape of the speed clouds");
+    app.add_option("--scan", args.scanArguments,
+                   "FILE, repeatable; 'none': no scan; default: the scans of ../shared/data present");
+    app.add_option("--smoothness", args.smoothness, "Smoothness thresholds of the sweep, degrees")
+        ->delimiter(',');
+    app.add_option("--curvature", args.curvature, "Curvature thresholds of the sweep")->delimiter(',');
+    app.add_option("--threads", args.threads, "Threads of PCL's OpenMP normal estimation")
+        ->check(CLI::Range(1, 1024));
+    app.add_option("--json", args.json, "Also append one JSON line per run to this file");
+    if (const std::optional<int> exitCode = parseArguments(app, argc, argv)) return *exitCode;
+    if (args.shapes == std::vector<std::string>{"none"}) args.shapes.clear();
     args.sizes.erase(std::remove(args.sizes.begin(), args.sizes.end(), 0), args.sizes.end());
     try {
         const std::vector<Case> cases = makeCases(args);

@@ -37,6 +37,7 @@ struct Arguments
     bool pathSpeedCap = FrontOptions{}.pathSpeedCap;
     float stopSpeed = FrontOptions{}.stopSpeed;
     bool featureNormalsForCut = SegmentationOptions{}.featureNormalsForCut;
+    float voxelFactor = VoxelSizeOptions{}.spacingFactor;
     std::string json;
 };
 
@@ -67,6 +68,7 @@ void run(const Arguments& args)
                     options.fronts.pathSpeedCap = args.pathSpeedCap;
                     options.fronts.stopSpeed = args.stopSpeed;
                     options.featureNormalsForCut = args.featureNormalsForCut;
+                    options.voxelSize.spacingFactor = args.voxelFactor;
                     if (args.range.size() == 2) {
                         (law.normalization == SpeedNormalization::Global ? law.lowPercentile : law.lowValue) = args.range[0];
                         (law.normalization == SpeedNormalization::Global ? law.highPercentile : law.highValue) = args.range[1];
@@ -93,6 +95,9 @@ void run(const Arguments& args)
                             {"path_speed_cap", args.pathSpeedCap},
                             {"stop_speed", args.stopSpeed},
                             {"feature_normals_for_cut", args.featureNormalsForCut},
+                            {"voxel_factor", args.voxelFactor}, {"voxel_size", result.voxelSize},
+                            {"shell_voxels", result.shellVoxels},
+                            {"evolution_seconds", result.seconds.evolution},
                             {"rand_index_error", final.randIndexError},
                             {"gce", final.globalConsistencyError}, {"lce", final.localConsistencyError},
                             {"hamming", final.hammingDistance}, {"unlabeled_before_cut", unlabeled},
@@ -130,6 +135,7 @@ int main(int argc, char** argv)
         else if (arg == "--no-path-cap") args.pathSpeedCap = false;
         else if (arg == "--stop-speed") args.stopSpeed = std::stof(value());
         else if (arg == "--geometry-normals-for-cut") args.featureNormalsForCut = false;
+        else if (arg == "--voxel-factor") args.voxelFactor = std::stof(value());
         else if (arg == "--json") args.json = value();
         else {
             const bool help = arg == "--help" || arg == "-h";
@@ -137,7 +143,8 @@ int main(int argc, char** argv)
                          "usage: bench_quality [--shapes a,b] [--measures a,b] [--noises 0,0.002] "
                          "[--seeds truth,auto] [--points N] [--sample-seed S] [--normalization "
                          "fixed|global|band] [--range LOW,HIGH] [--exponent P] [--dilation D] "
-                         "[--no-path-cap] [--stop-speed S] [--geometry-normals-for-cut] [--json OUT]\n");
+                         "[--no-path-cap] [--stop-speed S] [--geometry-normals-for-cut] [--voxel-factor F] "
+                         "[--json OUT]\n");
             return help ? 0 : 2;
         }
     }

@@ -5,6 +5,7 @@
 // process of its own (its peak memory is its own). Prints a Markdown table
 // (and JSON lines with --json); asserts nothing. `make bench` runs it and
 // docs/benchmarks.md shows its figures.
+#include "BenchArguments.h"
 #include "BenchInputs.h"
 #include "BenchSupport.h"
 #include "StageTimes.h"
@@ -22,6 +23,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <set>
 #include <string>
 #include <vector>
@@ -47,10 +49,10 @@ struct Arguments
     std::vector<std::size_t> sizes{50'000, 1'000'000};
     std::vector<int> threads{1, 2};
     std::string shape = "creature";
-    std::vector<ScanInput> scans; ///< empty: defaultScans()
-    bool noScans = false;
+    std::vector<std::string> scanArguments; ///< empty: defaultScans(); "none": no scan
     std::string json;  ///< JSON lines output, or empty
     bool oracle = true;
+    VoxelSizeOptions voxelSize; ///< the grid of every case
 };
 
 /// Seconds of the fast-marching oracle on the run's own shell and speed.
@@ -81,7 +83,9 @@ void runCase(const Case& c, int threads, const Arguments& args, const fs::path& 
         const PointCloud cloud = readPointCloud(c.file);
         const double read = secondsSince(start);
         OperationClock clock;
-        const SegmentationResult result = segmentPointCloud(cloud, c.seeds, {}, &clock);
+        SegmentationOptions options;
+        options.voxelSize = args.voxelSize;
+        const SegmentationResult result = segmentPointCloud(cloud, c.seeds, options, &clock);
         const auto writeStart = Clock::now();
         PointCloud labelled = cloud;
         labelled.intAttributes["label"] = result.labels;
@@ -153,11 +157,8 @@ std::vector<Case> makeCases(const Arguments& args, const fs::path& scratch)
         c.hasTruth = true;
         cases.push_back(c);
     }
-    const std::vector<ScanInput> scans =
-        args.noScans ? std::vector<ScanInput>{}
-        : !args.scans.empty()
-            ? args.scans
-            : defaultScans(sharedDataFolder(VDBSEG_SHARED_DATA_DIR), VDBSEG_BENCH_SOURCE_DIR "/bunny_seeds.txt");
+    const std::vector<ScanInput> scans = resolveScans(args.scanArguments, VDBSEG_SHARED_DATA_DIR,
+                                                      VDBSEG_BENCH_SOURCE_DIR "/bunny_seeds.txt");
     for (const ScanInput& scan : scans) {
         Case c;
         c.name = scan.name();
@@ -175,30 +176,26 @@ std::vector<Case> makeCases(const Arguments& args, const fs::path& scratch)
 int main(int argc, char** argv)
 {
     Arguments args;
-    for (int i = 1; i < argc; ++i) {
-        const std::string arg = argv[i];
-        const auto value = [&]() -> std::string { return i + 1 < argc ? argv[++i] : ""; };
-        if (arg == "--sizes") args.sizes = parseCounts(value());
-        else if (arg == "--threads") {
-            args.threads.clear();
-            for (std::size_t n : parseCounts(value())) args.threads.push_back(static_cast<int>(n));
-        } else if (arg == "--shape") args.shape = value();
-        else if (arg == "--scan") {
-            const std::string scan = value();
-            if (scan == "none") args.noScans = true;
-            else args.scans.push_back(parseScanArgument(scan));
-        } else if (arg == "--json") args.json = value();
-        else if (arg == "--no-oracle") args.oracle = false;
-        else {
-            const bool help = arg == "--help" || arg == "-h";
-            std::fprintf(help ? stdout : stderr,
-                         "usage: bench_segmentation [--sizes N,N] [--threads 1,2] [--shape NAME] "
-                         "[--scan FILE[:SEEDS|:auto] ... | --scan none] [--json OUT] [--no-oracle]\n"
-                         "  --sizes 0: no generated shape; without --scan, the scans of "
-                         "../shared/data (or $VDBSEG_DATA_DIR) that are present\n");
-            return help ? 0 : 2;
-        }
-    }
+    CLI::App app{"The whole segment pipeline stage by stage, from reading to writing, on a generated "
+                 "shape (one seed per true part) and on real scans, with each thread count; prints a "
+                 "Markdown table and asserts nothing (docs/benchmarks.md)"};
+    app.add_option("--sizes", args.sizes, "Points of the generated shape, comma-separated; 0: none")
+        ->delimiter(',');
+    app.add_option("--threads", args.threads, "Thread counts, comma-separated")
+        ->delimiter(',')
+        ->check(CLI::Range(1, 1024));
+    app.add_option("--shape", args.shape, "Generated shape (vdb_segment generate --list)");
+    app.add_option("--scan", args.scanArguments,
+                   "FILE, FILE:SEEDS (a seeds file) or FILE:auto, repeatable; 'none': no scan; "
+                   "default: the scans of ../shared/data (or $VDBSEG_DATA_DIR) that are present");
+    app.add_option("--json", args.json, "Also append one JSON line per run to this file");
+    app.add_flag("!--no-oracle", args.oracle, "Do not time the fast-marching oracle");
+    app.add_option("--voxel-size", args.voxelSize.voxelSize, "Voxel size of every case, world units")
+        ->check(CLI::PositiveNumber);
+    app.add_option("--voxel-factor", args.voxelSize.spacingFactor,
+                   "Voxel size in mean point spacings (when --voxel-size is not given)")
+        ->check(CLI::PositiveNumber);
+    if (const std::optional<int> exitCode = parseArguments(app, argc, argv)) return *exitCode;
     args.sizes.erase(std::remove(args.sizes.begin(), args.sizes.end(), 0), args.sizes.end());
     openvdb::initialize();
     const fs::path scratch = fs::temp_directory_path() / ("vdbseg-bench-" + std::to_string(::getpid()));
