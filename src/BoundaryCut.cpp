@@ -15,6 +15,7 @@
 #include <limits>
 #include <numeric>
 #include <string>
+#include <utility>
 
 namespace vdbseg {
 
@@ -272,25 +273,27 @@ std::vector<Eigen::Vector3f> unitNormalsOf(const std::vector<Eigen::Vector3f>& n
     return unit;
 }
 
-/// avg d of Eq. 15: the mean over every edge the input graph lists (for a
-/// k-NN graph, each point with each of its k neighbours).
-double meanDeviationOf(const CutContext& context, const NeighborGraph& listed)
+/// avg d of Eq. 15: the mean over every edge of the cut's graph as the
+/// input graph lists it (each point with its first @a maxDegree neighbours).
+double meanDeviationOf(const CutContext& context, const NeighborGraph& listed, std::size_t maxDegree)
 {
     const std::size_t n = listed.size();
-    if (listed.indices.empty()) return 0.0;
     // A deterministic reduction: the same split whatever the thread count.
-    const double sum = tbb::parallel_deterministic_reduce(
-        tbb::blocked_range<std::size_t>(0, n, 4096), 0.0,
-        [&](const tbb::blocked_range<std::size_t>& range, double partial) {
+    using Sum = std::pair<double, std::size_t>; // deviations, edges
+    const Sum sum = tbb::parallel_deterministic_reduce(
+        tbb::blocked_range<std::size_t>(0, n, 4096), Sum{0.0, 0},
+        [&](const tbb::blocked_range<std::size_t>& range, Sum partial) {
             for (std::size_t p = range.begin(); p < range.end(); ++p) {
-                for (std::size_t e = listed.offsets[p]; e < listed.offsets[p + 1]; ++e) {
-                    partial += context.deviation(static_cast<std::uint32_t>(p), listed.indices[e]);
+                const std::size_t end = listed.offsets[p] + std::min(listed.degree(p), maxDegree);
+                for (std::size_t e = listed.offsets[p]; e < end; ++e) {
+                    partial.first += context.deviation(static_cast<std::uint32_t>(p), listed.indices[e]);
+                    ++partial.second;
                 }
             }
             return partial;
         },
-        std::plus<double>());
-    return sum / static_cast<double>(listed.indices.size());
+        [](const Sum& a, const Sum& b) { return Sum{a.first + b.first, a.second + b.second}; });
+    return sum.second == 0 ? 0.0 : sum.first / static_cast<double>(sum.second);
 }
 
 void countAssigned(const std::vector<std::int32_t>& labels, const std::vector<std::uint32_t>& points,
@@ -386,9 +389,11 @@ BoundaryCutResult completeLabelsByMinCut(const std::vector<Eigen::Vector3f>& pos
 
     // Only the zones' points need their (symmetric) neighbourhoods, rim
     // included; the rest of the cloud costs no memory here.
-    const NeighborGraph graph = detail::symmetricRows(neighbors, unlabeled);
+    const std::size_t maxDegree =
+        options.neighbors == 0 ? std::numeric_limits<std::size_t>::max() : options.neighbors;
+    const NeighborGraph graph = detail::symmetricRows(neighbors, unlabeled, maxDegree);
     CutContext context(graph, labels, unitNormalsOf(normals));
-    context.meanDeviation = meanDeviationOf(context, neighbors);
+    context.meanDeviation = meanDeviationOf(context, neighbors, maxDegree);
 
     BoundaryCutResult result;
     result.labels = labels;

@@ -45,17 +45,20 @@ void requireWellFormed(const NeighborGraph& graph)
 class SortedRows
 {
 public:
-    SortedRows(const NeighborGraph& graph, const std::vector<char>& rows) : mOffsets(graph.size() + 1, 0)
+    SortedRows(const NeighborGraph& graph, const std::vector<char>& rows, std::size_t maxDegree)
+        : mOffsets(graph.size() + 1, 0)
     {
         const std::size_t n = graph.size();
-        for (std::size_t i = 0; i < n; ++i) mOffsets[i + 1] = mOffsets[i] + (rows[i] ? graph.degree(i) : 0);
+        for (std::size_t i = 0; i < n; ++i) {
+            mOffsets[i + 1] = mOffsets[i] + (rows[i] ? std::min(graph.degree(i), maxDegree) : 0);
+        }
         mIndices.resize(mOffsets[n]);
         tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1024),
                           [&](const tbb::blocked_range<std::size_t>& range) {
             for (std::size_t i = range.begin(); i < range.end(); ++i) {
                 if (!rows[i]) continue;
                 const auto first = graph.indices.begin() + static_cast<std::ptrdiff_t>(graph.offsets[i]);
-                const auto last = graph.indices.begin() + static_cast<std::ptrdiff_t>(graph.offsets[i + 1]);
+                const auto last = first + static_cast<std::ptrdiff_t>(mOffsets[i + 1] - mOffsets[i]);
                 const auto out = mIndices.begin() + static_cast<std::ptrdiff_t>(mOffsets[i]);
                 std::sort(out, std::copy(first, last, out));
             }
@@ -77,11 +80,15 @@ private:
 
 } // namespace
 
-NeighborGraph symmetricRows(const NeighborGraph& graph, const std::vector<char>& rows)
+NeighborGraph symmetricRows(const NeighborGraph& graph, const std::vector<char>& rows,
+                            std::size_t maxDegree)
 {
     requireWellFormed(graph);
     const std::size_t n = graph.size();
-    const SortedRows sorted(graph, rows);
+    const SortedRows sorted(graph, rows, maxDegree);
+    const auto listedEnd = [&](std::size_t i) {
+        return graph.offsets[i] + std::min(graph.degree(i), maxDegree);
+    };
 
     // Row j: its own list, plus every i that lists j without j listing it.
     // Those unreturned edges are few (about one in ten of a k-NN graph), so
@@ -101,7 +108,7 @@ NeighborGraph symmetricRows(const NeighborGraph& graph, const std::vector<char>&
                       [&](const tbb::blocked_range<std::size_t>& range) {
         std::vector<Reverse>& local = found.local();
         for (std::size_t i = range.begin(); i < range.end(); ++i) {
-            for (std::size_t e = graph.offsets[i]; e < graph.offsets[i + 1]; ++e) {
+            for (std::size_t e = graph.offsets[i]; e < listedEnd(i); ++e) {
                 const std::uint32_t j = graph.indices[e];
                 if (rows[j] && !sorted.lists(j, static_cast<std::uint32_t>(i))) {
                     local.push_back({j, static_cast<std::uint32_t>(i), graph.distances[e]});
@@ -116,7 +123,7 @@ NeighborGraph symmetricRows(const NeighborGraph& graph, const std::vector<char>&
     std::vector<std::size_t> count(n, 0), reverseBegin(n + 1, 0);
     for (const Reverse& edge : reverse) ++reverseBegin[edge.row + 1];
     for (std::size_t i = 0; i < n; ++i) {
-        count[i] = (rows[i] ? graph.degree(i) : 0) + reverseBegin[i + 1];
+        count[i] = (rows[i] ? listedEnd(i) - graph.offsets[i] : 0) + reverseBegin[i + 1];
         reverseBegin[i + 1] += reverseBegin[i];
     }
     NeighborGraph symmetric;
@@ -130,7 +137,7 @@ NeighborGraph symmetricRows(const NeighborGraph& graph, const std::vector<char>&
             if (count[i] == 0) continue;
             std::size_t out = symmetric.offsets[i];
             if (rows[i]) {
-                for (std::size_t e = graph.offsets[i]; e < graph.offsets[i + 1]; ++e, ++out) {
+                for (std::size_t e = graph.offsets[i]; e < listedEnd(i); ++e, ++out) {
                     symmetric.indices[out] = graph.indices[e];
                     symmetric.distances[out] = graph.distances[e];
                 }

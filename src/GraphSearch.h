@@ -14,9 +14,13 @@ namespace vdbseg::detail {
 /// @brief symmetrizeNeighborGraph() restricted to some rows: row i is filled
 ///        only when @a rows[i] is set (other rows are empty), so that the
 ///        neighbourhoods of a few points cost memory in proportion to them.
-/// @param rows  N flags
+/// @param rows       N flags
+/// @param maxDegree  only the first maxDegree entries of each row of
+///                   @a graph count (its nearest, in a graph listed closest
+///                   first)
 /// @throw InputError when @a graph is malformed
-NeighborGraph symmetricRows(const NeighborGraph& graph, const std::vector<char>& rows);
+NeighborGraph symmetricRows(const NeighborGraph& graph, const std::vector<char>& rows,
+                            std::size_t maxDegree = std::numeric_limits<std::size_t>::max());
 
 /// @brief Connected components of the points whose @a member flag is set,
 ///        using only edges between two members.

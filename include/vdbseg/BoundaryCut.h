@@ -54,6 +54,14 @@ struct BoundaryCutOptions
     /// an expansion still lowers the energy (it converges in a few cycles in
     /// practice; this only bounds the run time). Must be >= 1.
     int maxExpansionCycles = 50;
+    /// The cut's graph: each point with the first this many entries of its
+    /// row of the neighbour graph (its nearest, for the library's graphs,
+    /// which list closest first), symmetrized; 0: the whole rows. Fewer
+    /// edges make each max-flow cheaper: on the generated shapes 10
+    /// neighbours cut 3 to 10 times faster than the 40 of the default
+    /// neighbourhoods with the same Rand index error to 0.0002
+    /// (docs/boundary-cut.md, "Neighbours of the cut").
+    std::size_t neighbors = 12;
 };
 
 /// @brief How a zone was resolved.

@@ -89,6 +89,7 @@ std::map<std::string, std::string> SegmentationArguments::metadata(
         {"vdbseg_max_steps", number(f.maxSteps)},
         {"vdbseg_keep_unlabeled", resolved.cut.keepUnlabeled ? "true" : "false"},
         {"vdbseg_isolated_zones", isolatedZones},
+        {"vdbseg_cut_neighbors", number(resolved.cut.neighbors)},
     };
 }
 
@@ -177,6 +178,11 @@ void addSegmentationOptions(CLI::App& command, SegmentationArguments& args)
                        "Unlabeled zones touching no segment: new (a segment each), nearest "
                        "(the nearest segment) or keep (-1)")
         ->check(CLI::IsMember({"new", "nearest", "keep"}))
+        ->capture_default_str();
+    command.add_option("--cut-neighbors", o.cut.neighbors,
+                       "Nearest neighbours per point in the min-cut's graph (0: all of the "
+                       "neighbourhood's)")
+        ->check(CLI::Range(std::size_t{0}, std::size_t{1000}))
         ->capture_default_str();
 }
 
