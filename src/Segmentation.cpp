@@ -53,7 +53,8 @@ SegmentationResult segmentPointCloud(const PointCloud& cloud, const SeedSpec& se
         result.curvatureScale = curvatureScale(result.geometry, options.geometry);
         result.speedCurvature =
             computeCurvatureMeasure(options.speedCurvature, result.geometry.curvatures.k1,
-                                    result.geometry.curvatures.k2, result.curvatureScale);
+                                    result.geometry.curvatures.k2, result.curvatureScale,
+                                    options.creaseOffsets);
         result.speedCurvature =
             dilatePointValues(result.speedCurvature, result.geometry.neighbors,
                               options.measureDilation * result.geometry.meanSpacing);

@@ -35,8 +35,17 @@ const char* curvatureMeasureName(CurvatureMeasure measure)
     return "unknown";
 }
 
+void validateCreaseOffsets(const CreaseOffsets& offsets)
+{
+    if (!(offsets.concave >= 0.f && offsets.concave <= 2.f && offsets.convex >= 0.f &&
+          offsets.convex <= 2.f)) {
+        throw ParameterError("--crease-offsets must be two numbers in [0, 2] (concave, convex)");
+    }
+}
+
 std::vector<float> computeCurvatureMeasure(CurvatureMeasure measure, const std::vector<float>& k1,
-                                           const std::vector<float>& k2, float scale)
+                                           const std::vector<float>& k2, float scale,
+                                           const CreaseOffsets& offsets)
 {
     if (k1.size() != k2.size()) {
         throw ParameterError("computeCurvatureMeasure: " + std::to_string(k1.size()) +
@@ -45,6 +54,7 @@ std::vector<float> computeCurvatureMeasure(CurvatureMeasure measure, const std::
     if (!(scale > 0.f) || !std::isfinite(scale)) {
         throw ParameterError("computeCurvatureMeasure: the length scale must be positive");
     }
+    validateCreaseOffsets(offsets);
     std::vector<float> c(k1.size());
     for (std::size_t i = 0; i < k1.size(); ++i) {
         const float a = std::max(k1[i], k2[i]) * scale, b = std::min(k1[i], k2[i]) * scale;
@@ -54,7 +64,7 @@ std::vector<float> computeCurvatureMeasure(CurvatureMeasure measure, const std::
         case CurvatureMeasure::Curvedness: c[i] = std::sqrt(0.5f * (a * a + b * b)); break;
         case CurvatureMeasure::Concave: c[i] = std::max(0.f, -b); break;
         case CurvatureMeasure::Crease:
-            c[i] = std::max({0.f, -b - kCreaseConcaveOffset, a - kCreaseConvexOffset});
+            c[i] = std::max({0.f, -b - offsets.concave, a - offsets.convex});
             break;
         }
     }

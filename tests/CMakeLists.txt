@@ -51,6 +51,7 @@ target_link_libraries(test_SegmentationMetrics PRIVATE nlohmann_json::nlohmann_j
 vdbseg_add_test(test_Render test_Render.cpp)
 target_link_libraries(test_Render PRIVATE PNG::PNG)
 vdbseg_add_test(test_FrontSurfaces test_FrontSurfaces.cpp)
+vdbseg_add_test(test_SpeedField test_SpeedField.cpp)
 # The whole pipeline against the generated shapes' ground truth.
 vdbseg_add_test(test_Segmentation test_Segmentation.cpp)
 # The segment and demo commands end to end (outputs, seeds, errors, Ctrl-C).

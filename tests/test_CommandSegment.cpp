@@ -344,7 +344,8 @@ TEST(CommandSegment, ReportIsConsistentWithThePly)
     const nlohmann::json& parameters = json["parameters"];
     EXPECT_EQ(parameters["vdbseg_cfl"], "0.4");
     EXPECT_EQ(parameters["vdbseg_keep_unlabeled"], "false");
-    for (const char* name : {"vdbseg_geometry", "vdbseg_speed_law", "vdbseg_measure_dilation",
+    for (const char* name : {"vdbseg_geometry", "vdbseg_speed_law", "vdbseg_crease_concave_offset",
+                             "vdbseg_crease_convex_offset", "vdbseg_measure_dilation",
                              "vdbseg_shell_thickness", "vdbseg_band_half_width", "vdbseg_seed_radius",
                              "vdbseg_reinit_iterations", "vdbseg_stop_speed", "vdbseg_stop_window",
                              "vdbseg_max_steps", "vdbseg_isolated_zones"}) {
@@ -668,6 +669,8 @@ TEST(CommandSegment, AbsurdParametersAreUsageErrors)
         {with({"--cfl", "5"}), 2, "--cfl"},
         {with({"--speed-range", "0.3,0.1"}), 2, "speed"},
         {with({"--speed-curvature", "wiggly"}), 2, "--speed-curvature"},
+        {with({"--crease-offsets", "3,0.5"}), 2, "--crease-offsets"},
+        {with({"--crease-offsets", "0.1"}), 2, "--crease-offsets"},
         {with({"--bogus"}), 2, "--bogus"},
     });
 }
@@ -754,7 +757,7 @@ TEST(CommandSegment, HelpDescribesEveryOption)
     for (const char* option :
          {"--output", "--seeds", "--seed-points", "--seeds-file", "--auto-seeds", "--vdb", "--snapshots",
           "--fronts-mesh", "--report", "--keep-unlabeled", "--voxel-size", "--max-memory", "--threads",
-          "--quiet", "--ascii", "--format", "--skip-non-finite", "--speed-curvature"}) {
+          "--quiet", "--ascii", "--format", "--skip-non-finite", "--speed-curvature", "--crease-offsets"}) {
         EXPECT_NE(run.out.find(option), std::string::npos) << option;
     }
 }

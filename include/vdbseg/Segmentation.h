@@ -33,6 +33,8 @@ struct SegmentationOptions
     GeometryOptions geometry;   ///< neighbourhoods, normals, curvatures, smoothing
     /// The curvature measure that slows the fronts (SpeedField.h).
     CurvatureMeasure speedCurvature = CurvatureMeasure::Crease;
+    /// The offsets of the Crease measure (ignored by the other measures).
+    CreaseOffsets creaseOffsets;
     /// Radius, in mean point spacings, of the dilation of the measure over
     /// the neighbour graph before it is extended to the grid
     /// (dilatePointValues()): closes gaps in creases. 0: none.

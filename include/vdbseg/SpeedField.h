@@ -32,22 +32,30 @@ enum class CurvatureMeasure
     Mean,       ///< |H| R = |k1 + k2| R / 2
     Curvedness, ///< sqrt((k1^2 + k2^2) / 2) R: every crease, but thin smooth parts too
     Concave,    ///< max(0, -k2) R: the minima rule, only concave creases stop fronts
-    /// max(0, -k2 R - kCreaseConcaveOffset, k1 R - kCreaseConvexOffset):
-    /// concave creases as in Concave and convex edges, both sharper than the
-    /// smooth parts of a shape sampled at scale R (docs/segmentation.md).
+    /// max(0, -k2 R - concave, k1 R - convex) with the offsets of
+    /// CreaseOffsets: concave creases as in Concave and convex edges, both
+    /// sharper than the smooth parts of a shape sampled at scale R
+    /// (docs/segmentation.md).
     Crease,
 };
 
-/// @brief Dimensionless k1 R below which a convex bend counts as smooth in
-///        the Crease measure. Measured (docs/segmentation.md): sharp convex
-///        edges give k1 R of 0.8 to 1.2 at the default neighbourhoods, smooth
-///        convex parts (limbs, heads, cylinders) stay below 0.6.
-constexpr float kCreaseConvexOffset = 0.5f;
+/// @brief The two offsets of the Crease measure, dimensionless (curvatures
+///        times R): the part of a bend that counts as smooth.
+struct CreaseOffsets
+{
+    /// -k2 R below which a concave bend counts as smooth: concave creases
+    /// between parts give -k2 R of 0.4 to 0.9, a drilled hole of radius 4 R
+    /// gives 0.25 (docs/segmentation.md).
+    float concave = 0.1f;
+    /// k1 R below which a convex bend counts as smooth: sharp convex edges
+    /// give k1 R of 0.8 to 1.2 at the default neighbourhoods, smooth convex
+    /// parts (limbs, heads, cylinders) stay below 0.6.
+    float convex = 0.5f;
+};
 
-/// @brief Dimensionless -k2 R below which a concave bend counts as smooth in
-///        the Crease measure: concave creases between parts give -k2 R of
-///        0.4 to 0.9, a drilled hole of radius 4 R gives 0.25.
-constexpr float kCreaseConcaveOffset = 0.1f;
+/// @brief Checks that both offsets are finite and in [0, 2].
+/// @throw ParameterError naming --crease-offsets when one is not
+void validateCreaseOffsets(const CreaseOffsets& offsets);
 
 /// @brief "gaussian", "mean", "curvedness", "concave" or "crease".
 /// @throw ParameterError for any other name
@@ -59,9 +67,12 @@ const char* curvatureMeasureName(CurvatureMeasure measure);
 /// @brief c for every point from its principal curvatures (N each, 1/world
 ///        units), dimensionless with the length @a scale (world units, > 0;
 ///        e.g. the neighbourhood radius of the curvature estimates).
-/// @throw ParameterError when the sizes differ or @a scale is not positive
+/// @param offsets  used by CurvatureMeasure::Crease only
+/// @throw ParameterError when the sizes differ, @a scale is not positive or
+///        an offset is invalid (validateCreaseOffsets())
 std::vector<float> computeCurvatureMeasure(CurvatureMeasure measure, const std::vector<float>& k1,
-                                           const std::vector<float>& k2, float scale);
+                                           const std::vector<float>& k2, float scale,
+                                           const CreaseOffsets& offsets = {});
 
 /// @brief Each value replaced by the maximum over itself and its neighbours
 ///        in @a graph closer than @a radius (a morphological dilation on the

@@ -34,6 +34,8 @@ struct Arguments
     std::vector<float> range;  ///< empty: the law's defaults
     float exponent = SpeedLaw{}.exponent;
     float dilation = SegmentationOptions{}.measureDilation;
+    CreaseOffsets creaseOffsets;
+    float smoothing = SegmentationOptions{}.geometry.smoothing.sigma;
     bool pathSpeedCap = FrontOptions{}.pathSpeedCap;
     float stopSpeed = FrontOptions{}.stopSpeed;
     bool featureNormalsForCut = SegmentationOptions{}.featureNormalsForCut;
@@ -60,6 +62,8 @@ void run(const Arguments& args)
                 for (const std::string& measure : args.measures) {
                     SegmentationOptions options;
                     options.speedCurvature = parseCurvatureMeasure(measure);
+                    options.geometry.smoothing.sigma = args.smoothing;
+                    options.creaseOffsets = args.creaseOffsets;
                     options.measureDilation = args.dilation;
                     SpeedLaw& law = options.fronts.law;
                     law.normalization = parseSpeedNormalization(args.normalization);
@@ -90,6 +94,8 @@ void run(const Arguments& args)
                             {"shape", shapeName}, {"points", shape.size()}, {"noise", std::stod(noise)},
                             {"seeds", seedMode}, {"measure", measure}, {"normalization", args.normalization},
                             {"exponent", args.exponent}, {"dilation", args.dilation},
+                            {"smoothing", args.smoothing},
+                            {"crease_offsets", {args.creaseOffsets.concave, args.creaseOffsets.convex}},
                             {"path_speed_cap", args.pathSpeedCap},
                             {"stop_speed", args.stopSpeed},
                             {"feature_normals_for_cut", args.featureNormalsForCut},
@@ -127,6 +133,15 @@ int main(int argc, char** argv)
             for (const std::string& v : splitList(value())) args.range.push_back(std::stof(v));
         } else if (arg == "--exponent") args.exponent = std::stof(value());
         else if (arg == "--dilation") args.dilation = std::stof(value());
+        else if (arg == "--smooth") args.smoothing = std::stof(value());
+        else if (arg == "--crease-offsets") {
+            const std::vector<std::string> offsets = splitList(value());
+            if (offsets.size() != 2) {
+                std::fprintf(stderr, "bench_quality: --crease-offsets takes CONCAVE,CONVEX\n");
+                return 2;
+            }
+            args.creaseOffsets = {std::stof(offsets[0]), std::stof(offsets[1])};
+        }
         else if (arg == "--no-path-cap") args.pathSpeedCap = false;
         else if (arg == "--stop-speed") args.stopSpeed = std::stof(value());
         else if (arg == "--geometry-normals-for-cut") args.featureNormalsForCut = false;
@@ -137,6 +152,7 @@ int main(int argc, char** argv)
                          "usage: bench_quality [--shapes a,b] [--measures a,b] [--noises 0,0.002] "
                          "[--seeds truth,auto] [--points N] [--sample-seed S] [--normalization "
                          "fixed|global|band] [--range LOW,HIGH] [--exponent P] [--dilation D] "
+                         "[--crease-offsets CONCAVE,CONVEX] [--smooth SIGMA] "
                          "[--no-path-cap] [--stop-speed S] [--geometry-normals-for-cut] [--json OUT]\n");
             return help ? 0 : 2;
         }

@@ -31,6 +31,14 @@ SegmentationOptions SegmentationArguments::resolve() const
 {
     SegmentationOptions resolved = options;
     resolved.speedCurvature = parseCurvatureMeasure(speedCurvature);
+    if (!creaseOffsets.empty()) {
+        if (creaseOffsets.size() != 2) {
+            throw ParameterError("--crease-offsets takes two numbers CONCAVE,CONVEX");
+        }
+        resolved.creaseOffsets.concave = creaseOffsets[0];
+        resolved.creaseOffsets.convex = creaseOffsets[1];
+    }
+    validateCreaseOffsets(resolved.creaseOffsets);
     SpeedLaw& law = resolved.fronts.law;
     law.normalization = parseSpeedNormalization(speedNormalization);
     if (!speedRange.empty()) {
@@ -57,7 +65,12 @@ std::string SegmentationArguments::describe() const
     const SegmentationOptions resolved = resolve();
     const SpeedLaw& law = resolved.fronts.law;
     std::ostringstream text;
-    text << "speed curvature " << speedCurvature << ", normalization " << speedNormalization
+    text << "speed curvature " << speedCurvature;
+    if (resolved.speedCurvature == CurvatureMeasure::Crease) {
+        text << " (offsets concave " << resolved.creaseOffsets.concave << ", convex "
+             << resolved.creaseOffsets.convex << ")";
+    }
+    text << ", normalization " << speedNormalization
          << " [" << (law.normalization == SpeedNormalization::Global ? law.lowPercentile : law.lowValue)
          << ", " << (law.normalization == SpeedNormalization::Global ? law.highPercentile : law.highValue)
          << "], exponent " << law.exponent << ", floor " << law.floor;
@@ -77,6 +90,8 @@ std::map<std::string, std::string> SegmentationArguments::metadata(
     return {
         {"vdbseg_geometry", geometry.describe()},
         {"vdbseg_speed_law", describe()},
+        {"vdbseg_crease_concave_offset", number(resolved.creaseOffsets.concave)},
+        {"vdbseg_crease_convex_offset", number(resolved.creaseOffsets.convex)},
         {"vdbseg_measure_dilation", number(resolved.measureDilation)},
         {"vdbseg_shell_thickness", number(resolved.shellThickness)},
         {"vdbseg_band_half_width", number(f.halfWidth)},
@@ -101,6 +116,16 @@ void addSegmentationOptions(CLI::App& command, SegmentationArguments& args)
                        "sharp convex edges); docs/segmentation.md compares them")
         ->check(CLI::IsMember({"gaussian", "mean", "curvedness", "concave", "crease"}))
         ->capture_default_str();
+    const CreaseOffsets defaultOffsets;
+    std::ostringstream offsetsHelp;
+    offsetsHelp << "Offsets of the crease measure max(0, -k2 R - CONCAVE, k1 R - CONVEX): the "
+                   "dimensionless concave and convex bend that still counts as smooth (default "
+                << defaultOffsets.concave << "," << defaultOffsets.convex
+                << "; docs/segmentation.md)";
+    command.add_option("--crease-offsets", args.creaseOffsets, offsetsHelp.str())
+        ->delimiter(',')
+        ->expected(2)
+        ->type_name("CONCAVE,CONVEX");
     command.add_option("--speed-normalization", args.speedNormalization,
                        "Where m and M of F = F_A (1 - (c - m)/(M - m))^p come from: fixed "
                        "(given values of the dimensionless measure), global (quantiles of the "

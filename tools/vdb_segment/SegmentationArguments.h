@@ -23,6 +23,7 @@ struct SegmentationArguments
     std::string speedCurvature = curvatureMeasureName(SegmentationOptions{}.speedCurvature);
     std::string speedNormalization = speedNormalizationName(SpeedLaw{}.normalization);
     std::vector<float> speedRange; ///< LOW,HIGH: values (fixed) or quantiles (global)
+    std::vector<float> creaseOffsets; ///< CONCAVE,CONVEX; empty: the defaults
     std::string maxMemory;         ///< e.g. "4G"; empty: half the RAM
     std::string isolatedZones = "new";
 
