@@ -1,7 +1,7 @@
 // What the benchmark programs run on, shared so that vdbseg and its peers see
-// the same points: comma lists from the command line, and the real scans of
-// ../shared/data (or $VDBSEG_DATA_DIR) with the seeds each one is segmented
-// from. A scan that is absent is skipped with one line, never an error.
+// the same points: the real scans of ../shared/data (or $VDBSEG_DATA_DIR)
+// with the seeds each one is segmented from. A scan that is absent is
+// skipped with one line, never an error.
 #pragma once
 
 #include <vdbseg/Seeds.h>
@@ -9,20 +9,10 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
-#include <sstream>
 #include <string>
 #include <vector>
 
 namespace vdbseg::bench {
-
-/// "a,b,c" as {"a", "b", "c"}.
-inline std::vector<std::string> splitList(const std::string& text)
-{
-    std::vector<std::string> items;
-    std::stringstream in(text);
-    for (std::string item; std::getline(in, item, ',');) items.push_back(item);
-    return items;
-}
 
 /// A real scan and where its seeds come from.
 struct ScanInput

@@ -81,7 +81,7 @@ vdbseg_set_warnings(bench_segmentation)
 # bench_quality: segmentation quality on the generated shapes against their
 # ground truth, per speed measure and law (docs/segmentation.md).
 add_executable(bench_quality bench_quality.cpp)
-target_link_libraries(bench_quality PRIVATE vdbseg::vdbseg nlohmann_json::nlohmann_json TBB::tbb)
+target_link_libraries(bench_quality PRIVATE vdbseg::vdbseg CLI11::CLI11 nlohmann_json::nlohmann_json TBB::tbb)
 vdbseg_set_warnings(bench_quality)
 
 # bench_report: the suite's bookkeeping (`make bench`, docs/benchmarks.md):

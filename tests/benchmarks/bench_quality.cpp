@@ -3,6 +3,7 @@
 // several noise levels, for any choice of speed measure and law. Prints a
 // Markdown table (and JSON lines with --json); asserts nothing. The tables
 // of docs/segmentation.md and docs/benchmarks.md come from it.
+#include "BenchArguments.h"
 #include "BenchInputs.h"
 #include "BenchSupport.h"
 
@@ -14,6 +15,7 @@
 
 #include <cstdio>
 #include <fstream>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -34,10 +36,13 @@ struct Arguments
     std::vector<float> range;  ///< empty: the law's defaults
     float exponent = SpeedLaw{}.exponent;
     float dilation = SegmentationOptions{}.measureDilation;
+    CreaseOffsets creaseOffsets;
+    float smoothing = SegmentationOptions{}.geometry.smoothing.sigma;
     bool pathSpeedCap = FrontOptions{}.pathSpeedCap;
     float stopSpeed = FrontOptions{}.stopSpeed;
     bool featureNormalsForCut = SegmentationOptions{}.featureNormalsForCut;
     float voxelFactor = VoxelSizeOptions{}.spacingFactor;
+    std::size_t cutNeighbors = BoundaryCutOptions{}.neighbors;
     std::string json;
 };
 
@@ -61,6 +66,8 @@ void run(const Arguments& args)
                 for (const std::string& measure : args.measures) {
                     SegmentationOptions options;
                     options.speedCurvature = parseCurvatureMeasure(measure);
+                    options.geometry.smoothing.sigma = args.smoothing;
+                    options.creaseOffsets = args.creaseOffsets;
                     options.measureDilation = args.dilation;
                     SpeedLaw& law = options.fronts.law;
                     law.normalization = parseSpeedNormalization(args.normalization);
@@ -69,6 +76,7 @@ void run(const Arguments& args)
                     options.fronts.stopSpeed = args.stopSpeed;
                     options.featureNormalsForCut = args.featureNormalsForCut;
                     options.voxelSize.spacingFactor = args.voxelFactor;
+                    options.cut.neighbors = args.cutNeighbors;
                     if (args.range.size() == 2) {
                         (law.normalization == SpeedNormalization::Global ? law.lowPercentile : law.lowValue) = args.range[0];
                         (law.normalization == SpeedNormalization::Global ? law.highPercentile : law.highValue) = args.range[1];
@@ -92,12 +100,16 @@ void run(const Arguments& args)
                             {"shape", shapeName}, {"points", shape.size()}, {"noise", std::stod(noise)},
                             {"seeds", seedMode}, {"measure", measure}, {"normalization", args.normalization},
                             {"exponent", args.exponent}, {"dilation", args.dilation},
+                            {"smoothing", args.smoothing},
+                            {"crease_offsets", {args.creaseOffsets.concave, args.creaseOffsets.convex}},
                             {"path_speed_cap", args.pathSpeedCap},
                             {"stop_speed", args.stopSpeed},
                             {"feature_normals_for_cut", args.featureNormalsForCut},
                             {"voxel_factor", args.voxelFactor}, {"voxel_size", result.voxelSize},
                             {"shell_voxels", result.shellVoxels},
                             {"evolution_seconds", result.seconds.evolution},
+                            {"cut_neighbors", args.cutNeighbors},
+                            {"cut_seconds", result.seconds.cut},
                             {"rand_index_error", final.randIndexError},
                             {"gce", final.globalConsistencyError}, {"lce", final.localConsistencyError},
                             {"hamming", final.hammingDistance}, {"unlabeled_before_cut", unlabeled},
@@ -117,37 +129,37 @@ void run(const Arguments& args)
 int main(int argc, char** argv)
 {
     Arguments args;
-    for (int i = 1; i < argc; ++i) {
-        const std::string arg = argv[i];
-        const auto value = [&]() -> std::string { return i + 1 < argc ? argv[++i] : ""; };
-        if (arg == "--shapes") args.shapes = splitList(value());
-        else if (arg == "--measures") args.measures = splitList(value());
-        else if (arg == "--noises") args.noises = splitList(value());
-        else if (arg == "--seeds") args.seedModes = splitList(value());
-        else if (arg == "--points") args.points = std::stoull(value());
-        else if (arg == "--sample-seed") args.sampleSeed = std::stoull(value());
-        else if (arg == "--normalization") args.normalization = value();
-        else if (arg == "--range") {
-            args.range.clear();
-            for (const std::string& v : splitList(value())) args.range.push_back(std::stof(v));
-        } else if (arg == "--exponent") args.exponent = std::stof(value());
-        else if (arg == "--dilation") args.dilation = std::stof(value());
-        else if (arg == "--no-path-cap") args.pathSpeedCap = false;
-        else if (arg == "--stop-speed") args.stopSpeed = std::stof(value());
-        else if (arg == "--geometry-normals-for-cut") args.featureNormalsForCut = false;
-        else if (arg == "--voxel-factor") args.voxelFactor = std::stof(value());
-        else if (arg == "--json") args.json = value();
-        else {
-            const bool help = arg == "--help" || arg == "-h";
-            std::fprintf(help ? stdout : stderr,
-                         "usage: bench_quality [--shapes a,b] [--measures a,b] [--noises 0,0.002] "
-                         "[--seeds truth,auto] [--points N] [--sample-seed S] [--normalization "
-                         "fixed|global|band] [--range LOW,HIGH] [--exponent P] [--dilation D] "
-                         "[--no-path-cap] [--stop-speed S] [--geometry-normals-for-cut] [--voxel-factor F] "
-                         "[--json OUT]\n");
-            return help ? 0 : 2;
-        }
-    }
+    CLI::App app{"Segmentation quality on the generated shapes against their ground truth, one "
+                 "seed per true part and automatic seeds, at several noise levels; prints a "
+                 "Markdown table and asserts nothing (docs/segmentation.md)"};
+    app.add_option("--shapes", args.shapes, "Shapes, comma-separated")->delimiter(',');
+    app.add_option("--measures", args.measures, "Speed measures, comma-separated")->delimiter(',');
+    app.add_option("--noises", args.noises, "Noise levels (fractions of the diagonal)")->delimiter(',');
+    app.add_option("--seeds", args.seedModes, "Seed modes: truth (one per true part), auto")
+        ->delimiter(',')
+        ->check(CLI::IsMember({"truth", "auto"}));
+    app.add_option("--points", args.points, "Points per cloud")->check(CLI::PositiveNumber);
+    app.add_option("--sample-seed", args.sampleSeed, "Sampling seed of the shapes");
+    app.add_option("--normalization", args.normalization, "Speed normalization")
+        ->check(CLI::IsMember({"fixed", "global", "band"}));
+    app.add_option("--range", args.range, "m,M of the speed law")->delimiter(',')->expected(2);
+    app.add_option("--exponent", args.exponent, "Exponent of the speed law");
+    app.add_option("--dilation", args.dilation, "Measure dilation, mean spacings");
+    app.add_option("--smooth", args.smoothing, "Curvature smoothing sigma, mean spacings");
+    std::vector<float> creaseOffsets;
+    app.add_option("--crease-offsets", creaseOffsets, "CONCAVE,CONVEX offsets of the crease measure")
+        ->delimiter(',')
+        ->expected(2);
+    app.add_flag("!--no-path-cap", args.pathSpeedCap, "Fronts without the path speed cap");
+    app.add_option("--stop-speed", args.stopSpeed, "Front stop speed, fraction of F_A");
+    app.add_flag("!--geometry-normals-for-cut", args.featureNormalsForCut,
+                 "Cut with the geometry stage's normals instead of the feature normals");
+    app.add_option("--voxel-factor", args.voxelFactor, "Voxel size in mean point spacings")
+        ->check(CLI::PositiveNumber);
+    app.add_option("--cut-neighbors", args.cutNeighbors, "Nearest neighbours in the cut's graph (0: all)");
+    app.add_option("--json", args.json, "Also append one JSON line per run to this file");
+    if (const std::optional<int> exitCode = parseArguments(app, argc, argv)) return *exitCode;
+    if (creaseOffsets.size() == 2) args.creaseOffsets = {creaseOffsets[0], creaseOffsets[1]};
     openvdb::initialize();
     try {
         run(args);
