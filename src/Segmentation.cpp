@@ -130,9 +130,9 @@ SegmentationResult segmentPointCloud(const PointCloud& cloud, const SeedSpec& se
         StageTimer timer(result.seconds.cut);
         const std::vector<Eigen::Vector3f> cutNormals =
             options.featureNormalsForCut
-                ? estimateFeatureNormals(positions, index, result.geometry.normals.normals,
-                                         result.geometry.meanSpacing, options.featureNormals,
-                                         interrupter)
+                ? estimateFeatureNormals(positions, result.geometry.neighbors,
+                                         result.geometry.normals.normals, result.geometry.meanSpacing,
+                                         options.featureNormals, interrupter)
                 : result.geometry.normals.normals;
         BoundaryCutResult cut =
             completeLabelsByMinCut(positions, cutNormals,

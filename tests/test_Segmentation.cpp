@@ -147,6 +147,14 @@ TEST(FeatureNormals, StepAtASharpEdgeWherePcaNormalsRamp)
     }
     // Points on the edge line itself (x = z = 0) belong to both faces.
     EXPECT_LE(wrong, 30u);
+    // From a graph with longer rows, the first 16 of each row are the same
+    // neighbourhoods as the 16 nearest.
+    const NeighborGraph longer = computeKNearestGraph(index, points, 24);
+    const std::vector<Eigen::Vector3f> fromGraph =
+        estimateFeatureNormals(points, longer, outward, spacing);
+    ASSERT_EQ(fromGraph.size(), normals.size());
+    for (std::size_t i = 0; i < points.size(); ++i) ASSERT_EQ(fromGraph[i], normals[i]) << i;
+    EXPECT_THROW(estimateFeatureNormals(points, NeighborGraph{}, outward, spacing), ParameterError);
     EXPECT_THROW(estimateFeatureNormals(points, index, {}, spacing), ParameterError);
     EXPECT_THROW(estimateFeatureNormals(points, index, outward, 0.f), ParameterError);
 }

@@ -58,4 +58,18 @@ std::vector<Eigen::Vector3f> estimateFeatureNormals(
     const std::vector<Eigen::Vector3f>& orientedNormals, float meanSpacing,
     const FeatureNormalOptions& options = {}, Interrupter* interrupter = nullptr);
 
+/// @brief The same from an existing neighbour graph: each point's
+///        neighbourhood is the first options.neighbors entries of its row
+///        (fewer where the row is shorter), which are its nearest when the
+///        rows list closest first, as the library's graphs do. The pipeline
+///        passes the geometry stage's graph, so no neighbour search is run
+///        again (at 1 M points the k-d tree queries took 4 s of the 4.5 s).
+/// @param neighbors  N rows over @a positions, closest first, never the point
+///                   itself (e.g. SurfaceGeometry::neighbors)
+/// @throw ParameterError on invalid options, spacing or sizes
+std::vector<Eigen::Vector3f> estimateFeatureNormals(
+    const std::vector<Eigen::Vector3f>& positions, const NeighborGraph& neighbors,
+    const std::vector<Eigen::Vector3f>& orientedNormals, float meanSpacing,
+    const FeatureNormalOptions& options = {}, Interrupter* interrupter = nullptr);
+
 } // namespace vdbseg
