@@ -1,6 +1,5 @@
 // Helpers the benchmark programs share: wall clocks, peak memory of a stage
-// and running each measurement in a child process of its own (so that its
-// peak memory is its own and one run cannot warm caches for another).
+// and running each measurement under its own thread limit.
 #pragma once
 
 #include <tbb/global_control.h>

@@ -4,8 +4,8 @@
 // Prints figures (Markdown tables); asserts nothing. docs/geometry.md quotes
 // its output and gives the commands.
 //
-// Every measurement runs in a child process of its own, so that its peak
-// memory is its own and one thread count cannot warm caches for another.
+// Every measurement runs in this process under its own thread limit, with
+// the peak resident size reset first (BenchSupport.h, runWithThreads()).
 #include "BenchSupport.h"
 #include "CurvatureTruth.h"
 #include "GeometryPeers.h"

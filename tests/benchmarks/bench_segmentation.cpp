@@ -1,8 +1,8 @@
 // bench_segmentation: the whole segment pipeline, stage by stage, from reading
 // a PLY file to writing the labelled one, on generated shapes and on real
 // scans, with 1 and 2 threads; beside the level-set evolution, the time of
-// the fast-marching oracle on the same speed field. Each run is a child
-// process of its own (its peak memory is its own). Prints a Markdown table
+// the fast-marching oracle on the same speed field. Each run is in this
+// process under its own thread limit (runWithThreads()). Prints a Markdown table
 // (and JSON lines with --json); asserts nothing. `make bench` runs it and
 // docs/benchmarks.md shows its figures.
 #include "BenchArguments.h"
