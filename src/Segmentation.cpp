@@ -46,9 +46,14 @@ SegmentationResult segmentPointCloud(const PointCloud& cloud, const SeedSpec& se
 {
     validatePointCloud(cloud, "input");
     validateFrontOptions(options.fronts);
+    if (!(options.measureDilation >= 0.f && options.measureDilation <= kMaxMeasureDilation)) {
+        throw ParameterError("the measure dilation must be between 0 and " +
+                             std::to_string(int(kMaxMeasureDilation)) + " neighbourhood radii");
+    }
     if (seedSpec.empty()) throw ParameterError("no seeds given");
     SegmentationResult result;
     const std::vector<Eigen::Vector3f>& positions = cloud.positions;
+    std::vector<float> seedStrength; // N values: where automatic seeds look for flat regions
 
     {
         StageTimer timer(result.seconds.geometry);
@@ -62,9 +67,21 @@ SegmentationResult segmentPointCloud(const PointCloud& cloud, const SeedSpec& se
             computeCurvatureMeasure(options.speedCurvature, result.geometry.curvatures.k1,
                                     result.geometry.curvatures.k2, result.curvatureScale,
                                     options.creaseOffsets);
-        result.speedCurvature =
-            dilatePointValues(result.speedCurvature, result.geometry.neighbors,
-                              options.measureDilation * result.geometry.meanSpacing);
+        // Rows of the graph reach R: a wider ball is the sum of smaller ones.
+        // Seeds look for flat regions in the measure after the first pass:
+        // the full dilation erodes small faces until they hold no seed (the
+        // bracket's automatic seeds, docs/segmentation.md "Dilation").
+        const int passes = static_cast<int>(std::ceil(options.measureDilation));
+        const float passRadius =
+            passes == 0 ? 0.f
+                        : options.measureDilation / float(passes) *
+                              curvatureScale(result.geometry, options.geometry);
+        seedStrength = result.speedCurvature;
+        for (int pass = 0; pass < passes; ++pass) {
+            result.speedCurvature =
+                dilatePointValues(result.speedCurvature, result.geometry.neighbors, passRadius);
+            if (pass == 0) seedStrength = result.speedCurvature;
+        }
     }
 
     const NeighborIndex index(positions);
@@ -72,7 +89,7 @@ SegmentationResult segmentPointCloud(const PointCloud& cloud, const SeedSpec& se
         StageTimer timer(result.seconds.seeds);
         ScopedOperation operation(interrupter, "seeds");
         result.seeds = selectSeeds(seedSpec, positions, index, result.geometry.neighbors,
-                                   result.speedCurvature, options.seedPlacement, interrupter);
+                                   seedStrength, options.seedPlacement, interrupter);
     }
 
     openvdb::MaskGrid::Ptr shell;

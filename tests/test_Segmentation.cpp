@@ -74,11 +74,10 @@ INSTANTIATE_TEST_SUITE_P(Shapes, SegmentationQuality, testing::Values(
     QualityCase{"cylinder", 0.002, false, 0.04},
     QualityCase{"dumbbell", 0.002, false, 0.04},
     QualityCase{"bracket",  0.002, false, 0.04},
-    // The goal is 0.04; measured 0.098 on sampling 1 (bench_quality) and
-    // 0.118 on this one: a leg's front leaks through a flat stretch of its
-    // noisy crease; no crease offset meets every goal (docs/segmentation.md,
-    // "The crease offsets").
-    QualityCase{"creature", 0.002, false, 0.15},
+    // 0.0121 on this sampling since the measure is dilated by two
+    // neighbourhood radii (0.118 with one: a leg's front leaked through a
+    // flat stretch of its noisy crease; docs/segmentation.md, "Dilation").
+    QualityCase{"creature", 0.002, false, 0.04},
     QualityCase{"cube",     0,     true,  0.05},
     QualityCase{"cylinder", 0,     true,  0.05},
     QualityCase{"dumbbell", 0,     true,  0.05},

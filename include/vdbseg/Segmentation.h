@@ -26,6 +26,9 @@
 
 namespace vdbseg {
 
+/// @brief Largest SegmentationOptions::measureDilation, in neighbourhood radii.
+constexpr float kMaxMeasureDilation = 8.f;
+
 /// @brief Every parameter of the pipeline. The defaults are the ones the
 ///        measurements in docs/segmentation.md chose.
 struct SegmentationOptions
@@ -35,10 +38,14 @@ struct SegmentationOptions
     CurvatureMeasure speedCurvature = CurvatureMeasure::Crease;
     /// The offsets of the Crease measure (ignored by the other measures).
     CreaseOffsets creaseOffsets;
-    /// Radius, in mean point spacings, of the dilation of the measure over
-    /// the neighbour graph before it is extended to the grid
-    /// (dilatePointValues()): closes gaps in creases. 0: none.
-    float measureDilation = 7.f;
+    /// Radius, in neighbourhood radii R (the adaptive radius; for fixed k
+    /// that of a disc of k points), of the dilation of the measure before
+    /// it is extended to the grid: closes gaps in creases. The neighbour
+    /// graph reaches R, so a radius r is ceil(r) passes of
+    /// dilatePointValues() of r / ceil(r) R each. 0: none; at most 8.
+    /// Two radii close the noisy creases one radius left open
+    /// (docs/segmentation.md, "Dilation").
+    float measureDilation = 2.f;
     VoxelSizeOptions voxelSize; ///< the grid's resolution
     int shellThickness = 1;     ///< voxel layers around the sampled voxels
     /// Refuse runs whose grids would need more (bytes); 0: half the RAM.

@@ -144,7 +144,7 @@ int main(int argc, char** argv)
         ->check(CLI::IsMember({"fixed", "global", "band"}));
     app.add_option("--range", args.range, "m,M of the speed law")->delimiter(',')->expected(2);
     app.add_option("--exponent", args.exponent, "Exponent of the speed law");
-    app.add_option("--dilation", args.dilation, "Measure dilation, mean spacings");
+    app.add_option("--dilation", args.dilation, "Measure dilation, neighbourhood radii R");
     app.add_option("--smooth", args.smoothing, "Curvature smoothing sigma, mean spacings");
     std::vector<float> creaseOffsets;
     app.add_option("--crease-offsets", creaseOffsets, "CONCAVE,CONVEX offsets of the crease measure")

@@ -148,9 +148,9 @@ void addSegmentationOptions(CLI::App& command, SegmentationArguments& args)
         ->check(CLI::Range(0.f, 0.99f))
         ->capture_default_str();
     command.add_option("--measure-dilation", o.measureDilation,
-                       "Radius, in mean point spacings, of a maximum filter applied to the "
+                       "Radius, in neighbourhood radii R, of a maximum filter applied to the "
                        "measure before it reaches the grid (closes gaps in creases; 0: none)")
-        ->check(CLI::Range(0.f, 20.f))
+        ->check(CLI::Range(0.f, kMaxMeasureDilation))
         ->capture_default_str();
     command.add_option("--voxel-size", o.voxelSize.voxelSize,
                        "Voxel size in world units (default: --voxel-factor x mean spacing)")
