@@ -40,8 +40,9 @@ void requireWellFormed(const NeighborGraph& graph)
 
 /// The neighbour lists of the flagged rows sorted by index, so that "does j
 /// list i" is a binary search: a linear scan of row j for every edge (i, j)
-/// made the symmetrization quadratic in the degree (5 of the 6.7 s of the
-/// automatic seeds on 200k points at 40 neighbours).
+/// made the symmetrization quadratic in the degree (the seeds stage of
+/// `vdb_segment segment` on a 200k-point creature with --auto-seeds auto:
+/// 6.7 s with the scan, 2.0 s with this and the parallel gathering below).
 class SortedRows
 {
 public:

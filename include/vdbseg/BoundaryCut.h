@@ -57,9 +57,9 @@ struct BoundaryCutOptions
     /// The cut's graph: each point with the first this many entries of its
     /// row of the neighbour graph (its nearest, for the library's graphs,
     /// which list closest first), symmetrized; 0: the whole rows. Fewer
-    /// edges make each max-flow cheaper: on the generated shapes 10
-    /// neighbours cut 3 to 10 times faster than the 40 of the default
-    /// neighbourhoods with the same Rand index error to 0.0002
+    /// edges make each max-flow cheaper: on the generated shapes 12
+    /// neighbours cut up to 4.7 times faster than the about 40 of the
+    /// default neighbourhoods, with the same Rand index errors to 0.0002
     /// (docs/boundary-cut.md, "Neighbours of the cut").
     std::size_t neighbors = 12;
 };

@@ -63,7 +63,7 @@ std::vector<Eigen::Vector3f> estimateFeatureNormals(
 ///        (fewer where the row is shorter), which are its nearest when the
 ///        rows list closest first, as the library's graphs do. The pipeline
 ///        passes the geometry stage's graph, so no neighbour search is run
-///        again (at 1 M points the k-d tree queries took 4 s of the 4.5 s).
+///        again (docs/segmentation.md, "Normals of the cut").
 /// @param neighbors  N rows over @a positions, closest first, never the point
 ///                   itself (e.g. SurfaceGeometry::neighbors)
 /// @throw ParameterError on invalid options, spacing or sizes
