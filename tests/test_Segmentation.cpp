@@ -123,6 +123,20 @@ TEST(Segmentation, CoarseVoxelsMeasureCurvatureAtTheGridsScale)
     EXPECT_LE(compareRegions(truth, result.labels).randIndexError, 0.02);
 }
 
+TEST(Segmentation, RefusesAnAbsurdMeasureDilation)
+{
+    ShapeOptions shapeOptions;
+    shapeOptions.pointCount = 2'000;
+    const PointCloud cloud = generateShape("dumbbell", shapeOptions);
+    SeedSpec seeds;
+    seeds.explicitSeeds = seedsFromLabels(cloud.positions, cloud.intAttributes.at("label"));
+    for (float dilation : {-1.f, kMaxMeasureDilation + 1.f, std::nanf("")}) {
+        SegmentationOptions options;
+        options.measureDilation = dilation;
+        EXPECT_THROW(segmentPointCloud(cloud, seeds, options), ParameterError) << dilation;
+    }
+}
+
 TEST(FeatureNormals, StepAtASharpEdgeWherePcaNormalsRamp)
 {
     // Two faces of a cube meeting at a right angle along the y axis.
