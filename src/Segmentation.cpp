@@ -72,10 +72,9 @@ SegmentationResult segmentPointCloud(const PointCloud& cloud, const SeedSpec& se
         // the full dilation erodes small faces until they hold no seed (the
         // bracket's automatic seeds, docs/segmentation.md "Dilation").
         const int passes = static_cast<int>(std::ceil(options.measureDilation));
+        const float graphReach = curvatureScale(result.geometry, options.geometry);
         const float passRadius =
-            passes == 0 ? 0.f
-                        : options.measureDilation / float(passes) *
-                              curvatureScale(result.geometry, options.geometry);
+            passes == 0 ? 0.f : options.measureDilation / float(passes) * graphReach;
         seedStrength = result.speedCurvature;
         for (int pass = 0; pass < passes; ++pass) {
             result.speedCurvature =
