@@ -66,13 +66,15 @@ struct FrontierSummary
 {
     float speed = 0.f;      ///< max effective normalized speed
     float freeSpeed = 0.f;  ///< max normalized speed, ignoring other fronts' voxels
-    float bandSpeed = 0.f;  ///< max effective normalized speed over the whole band
+    /// max normalized speed on the unowned frontier voxels: the speed the
+    /// next time step is sized for
+    float frontierSpeed = 0.f;
     std::size_t voxels = 0;      ///< frontier voxels
     std::size_t bandVoxels = 0;  ///< all voxels advected
 
     void join(const FrontierSummary& other)
     {
-        bandSpeed = std::max(bandSpeed, other.bandSpeed);
+        frontierSpeed = std::max(frontierSpeed, other.frontierSpeed);
         speed = std::max(speed, other.speed);
         freeSpeed = std::max(freeSpeed, other.freeSpeed);
         voxels += other.voxels;
@@ -91,7 +93,7 @@ struct Front
     FrontReport report;
     std::vector<Claim> pendingClaims;
     float bandMin = 0.f, bandMax = 0.f; ///< m, M of the Band law
-    int slowSteps = 0;
+    float slowTime = 0.f;
     float quietTime = 0.f;
     std::size_t advected = 0;      ///< voxels advected in the current step
     std::size_t reinitialized = 0; ///< voxels re-initialized in the current step
@@ -154,6 +156,7 @@ struct FrontPropagator::Impl
     int maxSteps = 0;
     std::size_t shellVoxels = 0;
     float growthWindow = 0.f;   // engine time without a claim after which a front stops
+    float slowWindow = 0.f;     // engine time below the stop speed after which a front stops
     float stepSpeed = 1.f;      // normalized speed the current time step is sized for
     double time = 0.0;          // engine time reached
     bool started = false;
@@ -258,6 +261,7 @@ FrontPropagator::FrontPropagator(openvdb::MaskGrid::ConstPtr shell,
     impl.maxSteps = options.maxSteps > 0
                         ? options.maxSteps
                         : static_cast<int>(std::ceil(20.0 * extentVoxels / options.cfl));
+    impl.slowWindow = static_cast<float>(options.stopWindow) * options.cfl / options.speedScale;
     impl.growthWindow = options.stopSpeed > 0.f ? 2.f / (options.speedScale * options.stopSpeed)
                                                 : std::numeric_limits<float>::max();
 }
@@ -379,13 +383,15 @@ void FrontPropagator::Impl::advect(Front& front, std::int32_t index, FrontierSum
                         summary.speed = std::max(summary.speed, s * motion);
                         summary.freeSpeed = std::max(summary.freeSpeed, freeSpeed * motion);
                         ++summary.voxels;
+                        if (owner == -1) summary.frontierSpeed = std::max(summary.frontierSpeed, s);
                     }
                     if (s <= 0.f) {
                         result[i] = value;
                         continue;
                     }
-                    summary.bandSpeed = std::max(summary.bandSpeed, s);
-                    result[i] = value - advance * s * std::sqrt(gradient2);
+                    // Capped so that no voxel moves more than cfl voxels: the
+                    // step is sized for the frontier only (see step()).
+                    result[i] = value - advance * std::min(s, stepSpeed) * std::sqrt(gradient2);
                 }
             }
             return summary;
@@ -549,9 +555,9 @@ void FrontPropagator::Impl::updateStopState(Front& front, const FrontierSummary&
                                             std::size_t claimed, float dt)
 {
     FrontReport& report = front.report;
-    front.slowSteps = frontier.speed < options.stopSpeed ? front.slowSteps + 1 : 0;
+    front.slowTime = frontier.speed < options.stopSpeed ? front.slowTime + dt : 0.f;
     front.quietTime = claimed == 0 ? front.quietTime + dt : 0.f;
-    if (front.slowSteps >= options.stopWindow) {
+    if (front.slowTime >= slowWindow) {
         report.reason = frontier.voxels == 0 ? FrontStop::Exhausted
                         : frontier.freeSpeed >= options.stopSpeed ? FrontStop::Blocked
                                                                   : FrontStop::Stalled;
@@ -616,20 +622,25 @@ bool FrontPropagator::step()
             front.reinitialized * static_cast<std::size_t>(impl.options.reinitIterations);
         front.advected = front.reinitialized = 0;
     }
-    float bandSpeed = 0.f;
+    float frontierSpeed = 0.f;
     for (std::size_t i : running) {
         Front& front = impl.fronts[i];
         ++front.report.steps;
         front.report.time = static_cast<float>(impl.time);
         impl.updateStopState(front, frontiers[i], front.report.ownedVoxels - ownedBefore[i], dt);
         if (front.report.reason == FrontStop::Running) {
-            bandSpeed = std::max(bandSpeed, frontiers[i].bandSpeed);
+            frontierSpeed = std::max(frontierSpeed, frontiers[i].frontierSpeed);
         }
     }
-    // The next step is sized for the fastest voxel of the bands that go on
-    // (the CFL condition), at most twice as long as this one and never
-    // longer than a front at the stop speed needs to cross cfl voxels.
-    impl.stepSpeed = std::max({bandSpeed, 0.5f * impl.stepSpeed, impl.options.stopSpeed, 1e-3f});
+    // The next step is sized for the fastest frontier voxel of the fronts
+    // that go on: what a front does is decided at its frontier, since
+    // information travels from smaller Phi to larger. Sizing it for the
+    // whole band let a fast voxel deep inside a front, or on a border it
+    // shares with another, hold dt at its shortest while the crossing crept.
+    // advect() caps every voxel at this speed (the CFL condition). A step is
+    // at most twice as long as the last and never longer than a front at the
+    // stop speed needs to cross cfl voxels.
+    impl.stepSpeed = std::max({frontierSpeed, 0.5f * impl.stepSpeed, impl.options.stopSpeed, 1e-3f});
     impl.stepSpeed = std::min(impl.stepSpeed, 1.f);
     for (std::size_t i = 0; i < impl.fronts.size(); ++i) impl.reports[i] = impl.fronts[i].report;
     return std::any_of(impl.fronts.begin(), impl.fronts.end(), [](const Front& front) {

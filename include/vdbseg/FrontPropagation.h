@@ -5,7 +5,8 @@
 ///
 /// Every time step, for every running front:
 ///  1. advection: Phi <- Phi - dt F |grad Phi|_Godunov on the front's band,
-///     F = F_A s(voxel) (see SpeedField.h), F = 0 on voxels another front owns;
+///     F = F_A s(voxel) (see SpeedField.h), F = 0 on voxels another front owns,
+///     s capped at the speed the step is sized for (see timeStep());
 ///  2. band rebuild: the band grows by one voxel (face neighbours) within
 ///     the shell, is re-initialized to a signed
 ///     distance (Godunov sweeps with the Russo-Smereka interface fix, so the
@@ -45,11 +46,12 @@ struct FrontOptions
     float seedRadius = 2.f;      ///< radius of each seed's initial sphere, voxels, in [0.5, 16]
     int reinitIterations = 1;    ///< re-initialization sweeps per time step, 1..8
     /// A front stops once the speed on its frontier (the voxels just outside
-    /// its zero crossing) stays below stopSpeed x F_A for stopWindow steps,
+    /// its zero crossing) stays below stopSpeed x F_A for as long as
+    /// stopWindow steps take at full speed (stopWindow cfl / F_A),
     /// or once it claimed no voxel for as long as a front at stopSpeed needs
     /// to cross two voxels.
     float stopSpeed = 0.1f;
-    int stopWindow = 8;          ///< steps, >= 1
+    int stopWindow = 8;          ///< full-speed steps, >= 1
     int maxSteps = 0;            ///< global cap; 0: 20 x the shell's extent in voxels / cfl
     /// A front never runs faster than the slowest speed on the path it took
     /// to get there: each voxel a front claims records min(its speed, the
@@ -148,8 +150,10 @@ public:
     int maxSteps() const;
     /// @brief Engine time of the next step: cfl / (speedScale s_max), where
     ///        s_max is the largest normalized speed on the running fronts'
-    ///        bands in the last step (the CFL condition: no voxel moves more
-    ///        than cfl voxels), so steps lengthen when every front is slow.
+    ///        frontiers (unowned voxels with 0 < Phi <= h) in the last step,
+    ///        so steps lengthen when every front is slow. Band voxels faster
+    ///        than s_max are advected at s_max, so no voxel moves more than
+    ///        cfl voxels (the CFL condition).
     float timeStep() const;
     /// @brief Engine time reached (sum of the steps taken).
     double time() const;

@@ -190,7 +190,7 @@ void addSegmentationOptions(CLI::App& command, SegmentationArguments& args)
         ->check(CLI::Range(0.f, 0.99f))
         ->capture_default_str();
     command.add_option("--stop-window", o.fronts.stopWindow,
-                       "... for this many steps")
+                       "... for as long as this many steps take at full speed")
         ->check(CLI::Range(1, 100000))
         ->capture_default_str();
     command.add_option("--max-steps", o.fronts.maxSteps,
