@@ -4,6 +4,8 @@
 
 #include <tbb/global_control.h>
 
+#include <malloc.h>
+
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -39,9 +41,16 @@ inline double statusMegabytes(const char* key)
 inline double peakMegabytes() { return statusMegabytes("VmHWM"); }
 
 /// Resets the peak resident size (VmHWM), so that the next peak is the
-/// stage's own and not that of the data preparation before it.
+/// stage's own and not that of the data preparation before it. The reset
+/// sets the peak to the current resident size, so the heap that malloc
+/// kept from earlier runs of this process is handed back first: the bunny
+/// after two 1M runs read 669 MB without that and 102 MB with it. What stays
+/// mapped still counts (the 1M run on 2 threads reads 1059 MB after the one
+/// on 1 thread, 967 MB alone), so run_suite.sh gives each generated size and
+/// thread count a process of its own.
 inline void resetPeakMemory()
 {
+    malloc_trim(0);
     std::ofstream clear("/proc/self/clear_refs");
     clear << "5";
 }
