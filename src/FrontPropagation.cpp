@@ -136,7 +136,7 @@ void validateFrontOptions(const FrontOptions& options)
         throw ParameterError("--stop-speed must be in [0, 1)");
     }
     if (options.stopWindow < 1 || options.stopWindow > 100000) {
-        throw ParameterError("--stop-window must be between 1 and 100000 steps");
+        throw ParameterError("--stop-window must be between 1 and 100000 full-speed steps");
     }
     if (options.maxSteps < 0) throw ParameterError("--max-steps must not be negative");
 }

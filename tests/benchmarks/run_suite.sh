@@ -66,8 +66,9 @@ done
 join() { local IFS=,; echo "${*:-0}"; }
 scans=()
 [ "$BENCH_SCANS" = 1 ] || scans=(--scan none)
-# One process per generated size and thread count: a process's peak memory
-# includes what earlier runs in it left mapped (BenchSupport.h).
+# One process per generated size and thread count (and per thread count for
+# the scans): a process's peak memory includes what earlier runs in it left
+# mapped (BenchSupport.h).
 : > "$BENCH_OUT/segmentation.md"
 IFS=, read -r -a thread_counts <<< "$BENCH_THREADS"
 for size in "${small_sizes[@]}"; do
@@ -77,8 +78,10 @@ for size in "${small_sizes[@]}"; do
   done
 done
 if [ "$BENCH_SCANS" = 1 ]; then
-  run "$BENCH/bench_segmentation" --sizes 0 --threads "$BENCH_THREADS" \
-    --json "$BENCH_OUT/segmentation.jsonl" | tee -a "$BENCH_OUT/segmentation.md"
+  for threads in "${thread_counts[@]}"; do
+    run "$BENCH/bench_segmentation" --sizes 0 --threads "$threads" \
+      --json "$BENCH_OUT/segmentation.jsonl" | tee -a "$BENCH_OUT/segmentation.md"
+  done
 fi
 if [ ${#large_sizes[@]} -gt 0 ]; then
   run "$BENCH/bench_segmentation" --sizes "$(join "${large_sizes[@]}")" --threads "${BENCH_THREADS##*,}" \
