@@ -13,6 +13,7 @@
 #include <tbb/global_control.h>
 
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <string>
 
@@ -36,6 +37,24 @@ std::string caseName(const testing::TestParamInfo<QualityCase>& info)
     return name;
 }
 
+/// A generated shape of @a points points (generator defaults otherwise).
+PointCloud shapeOf(const char* shape, std::size_t points,
+                   std::uint64_t sampleSeed = ShapeOptions{}.seed)
+{
+    ShapeOptions shapeOptions;
+    shapeOptions.pointCount = points;
+    shapeOptions.seed = sampleSeed;
+    return generateShape(shape, shapeOptions);
+}
+
+/// One seed per true part of a generated @a cloud.
+SeedSpec truePartSeeds(const PointCloud& cloud)
+{
+    SeedSpec seeds;
+    seeds.explicitSeeds = seedsFromLabels(cloud.positions, cloud.intAttributes.at("label"));
+    return seeds;
+}
+
 class SegmentationQuality : public testing::TestWithParam<QualityCase> {};
 
 TEST_P(SegmentationQuality, RandIndexErrorWithinTheMeasuredBound)
@@ -50,7 +69,7 @@ TEST_P(SegmentationQuality, RandIndexErrorWithinTheMeasuredBound)
 
     SeedSpec seeds;
     if (c.automaticSeeds) seeds.automatic = parseAutoSeeds("auto");
-    else seeds.explicitSeeds = seedsFromLabels(cloud.positions, truth);
+    else seeds = truePartSeeds(cloud);
 
     const SegmentationResult result = segmentPointCloud(cloud, seeds, SegmentationOptions{});
     ASSERT_EQ(result.labels.size(), cloud.size());
@@ -87,11 +106,8 @@ INSTANTIATE_TEST_SUITE_P(Shapes, SegmentationQuality, testing::Values(
 
 TEST(Segmentation, LabelsDoNotDependOnTheThreadCount)
 {
-    ShapeOptions shapeOptions;
-    shapeOptions.pointCount = 20'000;
-    const PointCloud cloud = generateShape("bracket", shapeOptions);
-    SeedSpec seeds;
-    seeds.explicitSeeds = seedsFromLabels(cloud.positions, cloud.intAttributes.at("label"));
+    const PointCloud cloud = shapeOf("bracket", 20'000);
+    const SeedSpec seeds = truePartSeeds(cloud);
     std::vector<std::int32_t> labels[2];
     for (int threads : {1, 2}) {
         tbb::global_control control(tbb::global_control::max_allowed_parallelism, threads);
@@ -106,13 +122,9 @@ TEST(Segmentation, CoarseVoxelsMeasureCurvatureAtTheGridsScale)
     // the limb fronts of the creature ran into the body (Rand index error
     // 0.17 on this sampling); now 0.0048, as at the default voxel size
     // (docs/levelset.md, "Coarse voxels").
-    ShapeOptions shapeOptions;
-    shapeOptions.pointCount = 50'000;
-    shapeOptions.seed = 3;
-    const PointCloud cloud = generateShape("creature", shapeOptions);
+    const PointCloud cloud = shapeOf("creature", 50'000, 3);
     const std::vector<std::int32_t>& truth = cloud.intAttributes.at("label");
-    SeedSpec seeds;
-    seeds.explicitSeeds = seedsFromLabels(cloud.positions, truth);
+    const SeedSpec seeds = truePartSeeds(cloud);
     SegmentationOptions coarse;
     coarse.voxelSize.spacingFactor = 2.f * VoxelSizeOptions{}.spacingFactor;
     const SegmentationResult result = segmentPointCloud(cloud, seeds, coarse);
@@ -125,11 +137,8 @@ TEST(Segmentation, CoarseVoxelsMeasureCurvatureAtTheGridsScale)
 
 TEST(Segmentation, RefusesAnAbsurdMeasureDilation)
 {
-    ShapeOptions shapeOptions;
-    shapeOptions.pointCount = 2'000;
-    const PointCloud cloud = generateShape("dumbbell", shapeOptions);
-    SeedSpec seeds;
-    seeds.explicitSeeds = seedsFromLabels(cloud.positions, cloud.intAttributes.at("label"));
+    const PointCloud cloud = shapeOf("dumbbell", 2'000);
+    const SeedSpec seeds = truePartSeeds(cloud);
     for (float dilation : {-1.f, kMaxMeasureDilation + 1.f, std::nanf("")}) {
         SegmentationOptions options;
         options.measureDilation = dilation;
