@@ -557,7 +557,9 @@ void FrontPropagator::Impl::updateStopState(Front& front, const FrontierSummary&
     FrontReport& report = front.report;
     front.slowTime = frontier.speed < options.stopSpeed ? front.slowTime + dt : 0.f;
     front.quietTime = claimed == 0 ? front.quietTime + dt : 0.f;
-    if (front.slowTime >= slowWindow) {
+    // A sum of steps against a product: the tolerance keeps rounding from
+    // adding a step to the window when F_A is not a power of two.
+    if (front.slowTime >= slowWindow * (1.f - 1e-5f)) {
         report.reason = frontier.voxels == 0 ? FrontStop::Exhausted
                         : frontier.freeSpeed >= options.stopSpeed ? FrontStop::Blocked
                                                                   : FrontStop::Stalled;

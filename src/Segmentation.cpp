@@ -47,8 +47,9 @@ SegmentationResult segmentPointCloud(const PointCloud& cloud, const SeedSpec& se
     validatePointCloud(cloud, "input");
     validateFrontOptions(options.fronts);
     if (!(options.measureDilation >= 0.f && options.measureDilation <= kMaxMeasureDilation)) {
-        throw ParameterError("the measure dilation must be between 0 and " +
-                             std::to_string(int(kMaxMeasureDilation)) + " neighbourhood radii");
+        throw ParameterError("--measure-dilation " + std::to_string(options.measureDilation) +
+                             ": must be between 0 and " + std::to_string(int(kMaxMeasureDilation)) +
+                             " neighbourhood radii");
     }
     if (seedSpec.empty()) throw ParameterError("no seeds given");
     SegmentationResult result;
