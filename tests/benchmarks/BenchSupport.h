@@ -47,7 +47,7 @@ inline double peakMegabytes() { return statusMegabytes("VmHWM"); }
 /// after two 1M runs read 669 MB without that and 102 MB with it. What stays
 /// mapped still counts (the 1M run on 2 threads reads 1059 MB after the one
 /// on 1 thread, 967 MB alone), so run_suite.sh gives each generated size and
-/// thread count a process of its own.
+/// thread count a process of its own (docs/benchmarks.md has the commands).
 inline void resetPeakMemory()
 {
     malloc_trim(0);
