@@ -39,6 +39,7 @@ add_library(vdbseg
   io/XyzReader.cpp
   Seeds.cpp
   Segmentation.cpp
+  Subsample.cpp
   Render.cpp
   RenderColors.cpp
   SegmentationMetrics.cpp

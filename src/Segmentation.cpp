@@ -3,6 +3,7 @@
 #include <vdbseg/CurvatureField.h>
 #include <vdbseg/Error.h>
 #include <vdbseg/NeighborIndex.h>
+#include <vdbseg/Subsample.h>
 
 #include <algorithm>
 #include <chrono>
@@ -40,18 +41,13 @@ float curvatureScale(const SurfaceGeometry& geometry, const GeometryOptions& opt
     return scale;
 }
 
-SegmentationResult segmentPointCloud(const PointCloud& cloud, const SeedSpec& seedSpec,
+namespace {
+
+/// The pipeline on every point of @a cloud (validated by the caller).
+SegmentationResult segmentEveryPoint(const PointCloud& cloud, const SeedSpec& seedSpec,
                                      const SegmentationOptions& options,
                                      Interrupter* interrupter, const EvolutionObserver& observer)
 {
-    validatePointCloud(cloud, "input");
-    validateFrontOptions(options.fronts);
-    if (!(options.measureDilation >= 0.f && options.measureDilation <= kMaxMeasureDilation)) {
-        throw ParameterError("--measure-dilation " + std::to_string(options.measureDilation) +
-                             ": must be between 0 and " + std::to_string(int(kMaxMeasureDilation)) +
-                             " neighbourhood radii");
-    }
-    if (seedSpec.empty()) throw ParameterError("no seeds given");
     SegmentationResult result;
     const std::vector<Eigen::Vector3f>& positions = cloud.positions;
     std::vector<float> seedStrength; // N values: where automatic seeds look for flat regions
@@ -158,6 +154,109 @@ SegmentationResult segmentPointCloud(const PointCloud& cloud, const SeedSpec& se
         result.labels = std::move(cut.labels);
         result.cutStatistics = std::move(cut.statistics);
     }
+    return result;
+}
+
+template <class T>
+std::vector<T> expand(const std::vector<T>& workingValues, const std::vector<std::uint32_t>& nearest)
+{
+    std::vector<T> values(nearest.size());
+    for (std::size_t i = 0; i < nearest.size(); ++i) values[i] = workingValues[nearest[i]];
+    return values;
+}
+
+/// The pipeline on the even subset of @a cloud, its labels carried to every
+/// point by the nearest subset member.
+SegmentationResult segmentWorkingSet(const PointCloud& cloud, const SeedSpec& seedSpec,
+                                     const SegmentationOptions& options,
+                                     Interrupter* interrupter, const EvolutionObserver& observer)
+{
+    // Explicit seeds are matched to the whole cloud, as without a working
+    // set (same snapping, same errors), and then kept in the subset.
+    std::vector<Seed> explicitSeeds;
+    if (!seedSpec.explicitSeeds.empty()) {
+        const NeighborIndex index(cloud.positions);
+        explicitSeeds = resolveSeeds(seedSpec.explicitSeeds, cloud.positions, index);
+    }
+    std::vector<std::uint32_t> keep;
+    for (const Seed& seed : explicitSeeds) keep.push_back(seed.point);
+
+    std::vector<std::uint32_t> subset;
+    PointCloud working;
+    double selectSeconds = 0.0, transferSeconds = 0.0;
+    {
+        StageTimer timer(selectSeconds);
+        ScopedOperation operation(interrupter, "working set");
+        subset = subsampleEvenly(cloud.positions, options.workingPoints, keep);
+        working.positions.reserve(subset.size());
+        for (std::uint32_t i : subset) working.positions.push_back(cloud.positions[i]);
+        if (cloud.hasNormals()) {
+            working.normals.reserve(subset.size());
+            for (std::uint32_t i : subset) working.normals.push_back(cloud.normals[i]);
+        }
+    }
+    SeedSpec workingSeeds;
+    workingSeeds.automatic = seedSpec.automatic;
+    for (const Seed& seed : explicitSeeds) {
+        SeedRequest request;
+        request.kind = SeedRequest::Kind::Index;
+        request.index = static_cast<std::uint64_t>(
+            std::lower_bound(subset.begin(), subset.end(), seed.point) - subset.begin());
+        request.origin = seed.origin;
+        workingSeeds.explicitSeeds.push_back(request);
+    }
+
+    SegmentationResult result =
+        segmentEveryPoint(working, workingSeeds, options, interrupter, observer);
+    for (std::size_t k = 0; k < result.seeds.size(); ++k) {
+        if (k < explicitSeeds.size()) {
+            result.seeds[k] = explicitSeeds[k];
+        } else {
+            result.seeds[k].point = subset[result.seeds[k].point];
+        }
+    }
+    {
+        StageTimer timer(transferSeconds);
+        ScopedOperation operation(interrupter, "working set");
+        const std::vector<std::uint32_t> nearest = nearestSubsetMember(cloud.positions, subset);
+        result.labels = expand(result.labels, nearest);
+        result.frontLabels = expand(result.frontLabels, nearest);
+        result.speedCurvature = expand(result.speedCurvature, nearest);
+        result.normals = expand(result.geometry.normals.normals, nearest);
+    }
+    result.cutStatistics.unlabeledBefore = static_cast<std::size_t>(
+        std::count(result.frontLabels.begin(), result.frontLabels.end(), -1));
+    result.cutStatistics.unlabeledAfter =
+        static_cast<std::size_t>(std::count(result.labels.begin(), result.labels.end(), -1));
+    result.workingPoints = std::move(subset);
+    result.seconds.workingSet = selectSeconds + transferSeconds;
+    return result;
+}
+
+} // namespace
+
+SegmentationResult segmentPointCloud(const PointCloud& cloud, const SeedSpec& seedSpec,
+                                     const SegmentationOptions& options,
+                                     Interrupter* interrupter, const EvolutionObserver& observer)
+{
+    validatePointCloud(cloud, "input");
+    validateFrontOptions(options.fronts);
+    if (!(options.measureDilation >= 0.f && options.measureDilation <= kMaxMeasureDilation)) {
+        throw ParameterError("--measure-dilation " + std::to_string(options.measureDilation) +
+                             ": must be between 0 and " + std::to_string(int(kMaxMeasureDilation)) +
+                             " neighbourhood radii");
+    }
+    if (options.workingPoints != 0 && options.workingPoints < kMinWorkingPoints) {
+        throw ParameterError("--working-points " + std::to_string(options.workingPoints) +
+                             ": must be 0 (every point) or at least " +
+                             std::to_string(kMinWorkingPoints));
+    }
+    if (seedSpec.empty()) throw ParameterError("no seeds given");
+    if (options.workingPoints != 0 && cloud.size() > options.workingPoints) {
+        return segmentWorkingSet(cloud, seedSpec, options, interrupter, observer);
+    }
+    SegmentationResult result = segmentEveryPoint(cloud, seedSpec, options, interrupter, observer);
+    result.normals = result.geometry.normals.normals;
     return result;
 }
 

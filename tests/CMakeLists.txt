@@ -54,6 +54,7 @@ vdbseg_add_test(test_FrontSurfaces test_FrontSurfaces.cpp)
 vdbseg_add_test(test_SpeedField test_SpeedField.cpp)
 # The whole pipeline against the generated shapes' ground truth.
 vdbseg_add_test(test_Segmentation test_Segmentation.cpp)
+vdbseg_add_test(test_Subsample test_Subsample.cpp)
 # The segment and demo commands end to end (outputs, seeds, errors, Ctrl-C).
 vdbseg_add_test(test_CommandSegment test_CommandSegment.cpp)
 target_link_libraries(test_CommandSegment PRIVATE nlohmann_json::nlohmann_json)

@@ -5,6 +5,7 @@
 
 #include <vdbseg/ReadPointCloud.h>
 #include <vdbseg/Seeds.h>
+#include <vdbseg/SegmentationMetrics.h>
 #include <vdbseg/Shapes.h>
 #include <vdbseg/WritePointCloud.h>
 
@@ -301,6 +302,7 @@ TEST(CommandSegment, ReportIsConsistentWithThePly)
 
     EXPECT_EQ(json["input"], cube.path.string());
     EXPECT_EQ(json["points"], cube.cloud.size());
+    EXPECT_EQ(json["working_points"], cube.cloud.size());
     EXPECT_GT(json["voxel_size"].get<double>(), 0.0);
     EXPECT_GT(json["shell_voxels"].get<std::size_t>(), 0u);
     // Automatic seeds find the six faces of the cube.
@@ -348,9 +350,42 @@ TEST(CommandSegment, ReportIsConsistentWithThePly)
                              "vdbseg_crease_convex_offset", "vdbseg_measure_dilation",
                              "vdbseg_shell_thickness", "vdbseg_band_half_width", "vdbseg_seed_radius",
                              "vdbseg_reinit_iterations", "vdbseg_stop_speed", "vdbseg_stop_window",
-                             "vdbseg_max_steps", "vdbseg_isolated_zones"}) {
+                             "vdbseg_max_steps", "vdbseg_isolated_zones", "vdbseg_working_points"}) {
         EXPECT_TRUE(parameters.contains(name)) << name;
     }
+}
+
+TEST(CommandSegment, WorkingPointsSegmentADenseCloudOnASubsetAndLabelEveryPoint)
+{
+    const test::TempDir dir;
+    const Shape cube = writeShape(dir, "cube", 12000);
+    const auto output = dir.file("parts.ply");
+    const auto report = dir.file("parts.json");
+    const auto run = runCli({"segment", cube.path.string(), "-o", output.string(), "--seeds",
+                             joined(truePartSeeds(cube.cloud)), "--working-points", "3000",
+                             "--report", report.string(), "--quiet"});
+    ASSERT_EQ(run.exitCode, 0) << run.err;
+    const PointCloud labelled = readPointCloud(output);
+    ASSERT_EQ(labelled.size(), cube.cloud.size());
+    const std::vector<std::int32_t>& labels = labelled.intAttributes.at("label");
+    for (std::int32_t label : labels) ASSERT_GE(label, 0);
+    ASSERT_EQ(labelled.normals.size(), cube.cloud.size());
+    const nlohmann::json json = readJson(report);
+    EXPECT_EQ(json["points"], cube.cloud.size());
+    EXPECT_GE(json["working_points"].get<std::size_t>(), 2700u);
+    EXPECT_LE(json["working_points"].get<std::size_t>(), 3306u);
+    EXPECT_EQ(json["parameters"]["vdbseg_working_points"], "3000");
+    EXPECT_GT(json["seconds"]["working_set"].get<double>(), 0.0);
+    std::size_t sum = 0;
+    const std::vector<std::uint32_t> seeds = truePartSeeds(cube.cloud);
+    ASSERT_EQ(json["segments"].size(), seeds.size());
+    for (std::size_t k = 0; k < seeds.size(); ++k) {
+        const nlohmann::json& segment = json["segments"][k];
+        sum += segment["points"].get<std::size_t>();
+        EXPECT_EQ(segment["seed"]["index"].get<std::uint32_t>(), seeds[k]) << k;
+    }
+    EXPECT_EQ(sum, cube.cloud.size());
+    EXPECT_LE(compareRegions(cube.cloud.intAttributes.at("label"), labels).randIndexError, 0.02);
 }
 
 TEST(CommandSegment, KeepUnlabeledLeavesWhatTheFrontsMissed)
@@ -660,6 +695,9 @@ TEST(CommandSegment, AbsurdParametersAreUsageErrors)
         {with({"--voxel-size", "0.001"}), 2, "voxel size"},
         {with({"--voxel-size", "1e-6"}), 2, "voxel size"},
         {with({"--resolution", "3"}), 2, "--resolution"},
+        {with({"--working-points", "10"}), 2, "--working-points"},
+        {with({"--working-points", "-5"}), 2, "--working-points"},
+        {with({"--working-points", "lots"}), 2, "--working-points"},
         {with({"--max-memory", "1K"}), 2, "--max-memory"},
         {with({"--max-memory", "-5"}), 2, "--max-memory"},
         {with({"--max-memory", "4Q"}), 2, "--max-memory"},
@@ -757,7 +795,8 @@ TEST(CommandSegment, HelpDescribesEveryOption)
     for (const char* option :
          {"--output", "--seeds", "--seed-points", "--seeds-file", "--auto-seeds", "--vdb", "--snapshots",
           "--fronts-mesh", "--report", "--keep-unlabeled", "--voxel-size", "--max-memory", "--threads",
-          "--quiet", "--ascii", "--format", "--skip-non-finite", "--speed-curvature", "--crease-offsets"}) {
+          "--quiet", "--ascii", "--format", "--skip-non-finite", "--speed-curvature", "--crease-offsets",
+          "--working-points"}) {
         EXPECT_NE(run.out.find(option), std::string::npos) << option;
     }
 }

@@ -12,6 +12,7 @@
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -144,6 +145,67 @@ TEST(Segmentation, RefusesAnAbsurdMeasureDilation)
         options.measureDilation = dilation;
         EXPECT_THROW(segmentPointCloud(cloud, seeds, options), ParameterError) << dilation;
     }
+}
+
+TEST(Segmentation, DenseCloudsAreSegmentedOnAnEvenSubsetAndEveryPointLabeled)
+{
+    const PointCloud cloud = shapeOf("dumbbell", 40'000, 3);
+    const std::vector<std::int32_t>& truth = cloud.intAttributes.at("label");
+    const SeedSpec seeds = truePartSeeds(cloud);
+    SegmentationOptions options;
+    options.workingPoints = 10'000;
+    const SegmentationResult result = segmentPointCloud(cloud, seeds, options);
+
+    EXPECT_GE(result.workingPoints.size(), 9'000u);
+    EXPECT_LE(result.workingPoints.size(), 11'000u + seeds.explicitSeeds.size());
+    EXPECT_EQ(result.geometry.normals.normals.size(), result.workingPoints.size());
+    ASSERT_EQ(result.labels.size(), cloud.size());
+    ASSERT_EQ(result.frontLabels.size(), cloud.size());
+    ASSERT_EQ(result.speedCurvature.size(), cloud.size());
+    ASSERT_EQ(result.normals.size(), cloud.size());
+    for (std::int32_t label : result.labels) ASSERT_GE(label, 0) << "every point is labeled";
+    EXPECT_EQ(result.cutStatistics.unlabeledBefore,
+              std::size_t(std::count(result.frontLabels.begin(), result.frontLabels.end(), -1)));
+    // The seeds are the points given, in the cloud's numbering.
+    ASSERT_EQ(result.seeds.size(), seeds.explicitSeeds.size());
+    for (std::size_t k = 0; k < result.seeds.size(); ++k) {
+        EXPECT_EQ(result.seeds[k].point, seeds.explicitSeeds[k].index);
+        EXPECT_EQ(result.labels[result.seeds[k].point], std::int32_t(k));
+    }
+    const double error = compareRegions(truth, result.labels).randIndexError;
+    std::printf("dumbbell, 40k points on %zu: Rand index error %.4f\n", result.workingPoints.size(),
+                error);
+    EXPECT_LE(error, 0.02);
+
+    options.workingPoints = 0;
+    const SegmentationResult every = segmentPointCloud(cloud, seeds, options);
+    EXPECT_TRUE(every.workingPoints.empty());
+    EXPECT_EQ(every.geometry.normals.normals.size(), cloud.size());
+    EXPECT_EQ(every.seconds.workingSet, 0.0);
+}
+
+TEST(Segmentation, AutomaticSeedsOnTheSubsetAreNamedInTheCloudsNumbering)
+{
+    const PointCloud cloud = shapeOf("cube", 20'000);
+    SeedSpec seeds;
+    seeds.automatic = parseAutoSeeds("6");
+    SegmentationOptions options;
+    options.workingPoints = 5'000;
+    const SegmentationResult result = segmentPointCloud(cloud, seeds, options);
+    ASSERT_EQ(result.seeds.size(), 6u);
+    for (std::size_t k = 0; k < result.seeds.size(); ++k) {
+        const std::uint32_t point = result.seeds[k].point;
+        EXPECT_TRUE(std::binary_search(result.workingPoints.begin(), result.workingPoints.end(), point));
+        EXPECT_EQ(result.labels[point], std::int32_t(k));
+    }
+}
+
+TEST(Segmentation, RefusesAWorkingSetTooSmallToSegment)
+{
+    const PointCloud cloud = shapeOf("dumbbell", 2'000);
+    SegmentationOptions options;
+    options.workingPoints = kMinWorkingPoints - 1;
+    EXPECT_THROW(segmentPointCloud(cloud, truePartSeeds(cloud), options), ParameterError);
 }
 
 TEST(FeatureNormals, StepAtASharpEdgeWherePcaNormalsRamp)

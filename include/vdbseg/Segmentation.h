@@ -29,10 +29,20 @@ namespace vdbseg {
 /// @brief Largest SegmentationOptions::measureDilation, in neighbourhood radii.
 constexpr float kMaxMeasureDilation = 8.f;
 
+/// @brief Smallest SegmentationOptions::workingPoints other than 0.
+constexpr std::size_t kMinWorkingPoints = 1000;
+
 /// @brief Every parameter of the pipeline. The defaults are the ones the
 ///        measurements in docs/segmentation.md chose.
 struct SegmentationOptions
 {
+    /// Clouds of more points are segmented on an even subset of about this
+    /// many (subsampleEvenly(), Subsample.h; explicit seeds always in it),
+    /// and every other point takes the label of its nearest subset member.
+    /// Beyond this density the fronts and the cut gain little and cost in
+    /// proportion (docs/segmentation.md, "Working set"). 0: every point;
+    /// else at least kMinWorkingPoints.
+    std::size_t workingPoints = 200000;
     GeometryOptions geometry;   ///< neighbourhoods, normals, curvatures, smoothing
     /// The curvature measure that slows the fronts (SpeedField.h).
     CurvatureMeasure speedCurvature = CurvatureMeasure::Crease;
@@ -64,6 +74,12 @@ struct SegmentationOptions
 struct StageSeconds
 {
     double geometry = 0, seeds = 0, grid = 0, evolution = 0, cut = 0;
+    /// choosing the working set and carrying the labels to every point
+    /// (0 when every point is worked on)
+    double workingSet = 0;
+
+    /// @brief The sum of the stages.
+    double total() const { return geometry + seeds + grid + evolution + cut + workingSet; }
 };
 
 /// @brief Everything the run produced.
@@ -78,9 +94,17 @@ struct SegmentationResult
     /// N values of the curvature measure that drove the speed,
     /// dimensionless (curvatures times curvatureScale).
     std::vector<float> speedCurvature;
+    /// N unit normals, as estimated (geometry.normals) for the worked-on
+    /// points, the nearest one's for the others.
+    std::vector<Eigen::Vector3f> normals;
+    /// The W points the stages worked on (SegmentationOptions::workingPoints),
+    /// as ascending indices into the cloud; empty when W = N.
+    std::vector<std::uint32_t> workingPoints;
     float curvatureScale = 0.f;   ///< R of the measure, world units (curvatureScale())
-    SurfaceGeometry geometry;     ///< normals, curvatures, neighbour graph
-    std::vector<Seed> seeds;      ///< the seeds, in label order
+    /// Normals, curvatures and neighbour graph of the W worked-on points, in
+    /// the order of workingPoints (of the cloud when that is empty).
+    SurfaceGeometry geometry;
+    std::vector<Seed> seeds;      ///< the seeds, in label order; Seed::point indexes the cloud
     float voxelSize = 0.f;        ///< world units
     std::size_t shellVoxels = 0;  ///< active voxels of the shell
     openvdb::FloatGrid::Ptr curvatureField; ///< extended field K*, named "curvature"
@@ -89,6 +113,8 @@ struct SegmentationResult
     openvdb::Int32Grid::ConstPtr voxelLabels; ///< owner per shell voxel, "labels"
     std::vector<FrontReport> frontReports;   ///< per seed
     FrontStatistics frontStatistics;
+    /// The cut on the worked-on points; unlabeledBefore and unlabeledAfter
+    /// count over all N points.
     BoundaryCutStatistics cutStatistics;
     StageSeconds seconds;
 };
@@ -116,8 +142,9 @@ struct EvolutionObserver
 /// @param cloud  N >= 3 points (validatePointCloud()); its normals are used
 ///               where usable (GeometryOptions), else estimated
 /// @throw InputError for a bad cloud or bad seeds, ParameterError for
-///        invalid options, a voxel size below the mean spacing / (2 x shell
-///        thickness + 1) or a grid beyond the memory budget,
+///        invalid options (a workingPoints between 1 and kMinWorkingPoints
+///        - 1), a voxel size below the mean spacing / (2 x shell thickness
+///        + 1) or a grid beyond the memory budget,
 ///        InterruptedError when @a interrupter asks to stop
 SegmentationResult segmentPointCloud(const PointCloud& cloud, const SeedSpec& seeds,
                                      const SegmentationOptions& options = {},

@@ -493,12 +493,14 @@ std::string goalsTable(const Results& results)
 std::string stagesTable(const Results& results)
 {
     Table table({"case", "points", "threads", "load", "neighbours", "normals", "curvature", "smoothing",
-                 "rest of geometry", "seeds", "grid", "evolution", "cut", "write", "other", "total"});
+                 "rest of geometry", "seeds", "grid", "evolution", "cut", "working set", "write", "other",
+                 "total"});
     for (const Json& row : results.rows("segmentation")) {
         std::vector<std::string> cells{row.value("case", ""), count(number(row, "points")),
                                        std::to_string(row.value("threads", 0))};
         for (const char* stage : {"read", "neighbours", "normals", "curvature", "smoothing", "geometry_rest",
-                                  "seeds", "grid", "evolution", "cut", "write", "other", "total"}) {
+                                  "seeds", "grid", "evolution", "cut", "working_set", "write", "other",
+                                  "total"}) {
             cells.push_back(seconds(stageSeconds(row, stage)));
         }
         table.add(cells);
@@ -508,7 +510,8 @@ std::string stagesTable(const Results& results)
 
 std::string throughputTable(const Results& results)
 {
-    Table table({"case", "points", "threads", "seeds", "shell voxels", "steps", "total s", "peak MB",
+    Table table({"case", "points", "working points", "threads", "seeds", "shell voxels", "steps", "total s",
+                 "peak MB",
                  "points/s", "voxel updates/s", "oracle s", "evolution / oracle", "2 threads vs 1",
                  "unlabeled before cut", "RI error"});
     for (const Json& row : results.rows("segmentation")) {
@@ -518,7 +521,9 @@ std::string throughputTable(const Results& results)
         const auto one = results.run(name, 1);
         if (threads == 2 && one) speedup = format("%.2fx", stageSeconds(*one, "total") / stageSeconds(row, "total"));
         const double oracle = stageSeconds(row, "oracle");
-        table.add({name, count(number(row, "points")), std::to_string(threads),
+        table.add({name, count(number(row, "points")),
+                   count(row.contains("working_points") ? number(row, "working_points") : number(row, "points")),
+                   std::to_string(threads),
                    row.value("seed_mode", "") + " " + std::to_string(row.value("seeds", 0)),
                    count(number(row, "shell_voxels")), std::to_string(row.value("steps", 0)),
                    seconds(stageSeconds(row, "total")), format("%.0f", number(row, "peak_mb")),

@@ -53,6 +53,7 @@ struct Arguments
     std::string json;  ///< JSON lines output, or empty
     bool oracle = true;
     VoxelSizeOptions voxelSize; ///< the grid of every case
+    std::size_t workingPoints = SegmentationOptions{}.workingPoints;
 };
 
 /// Seconds of the fast-marching oracle on the run's own shell and speed.
@@ -85,6 +86,7 @@ void runCase(const Case& c, int threads, const Arguments& args, const fs::path& 
         OperationClock clock;
         SegmentationOptions options;
         options.voxelSize = args.voxelSize;
+        options.workingPoints = args.workingPoints;
         const SegmentationResult result = segmentPointCloud(cloud, c.seeds, options, &clock);
         const auto writeStart = Clock::now();
         PointCloud labelled = cloud;
@@ -99,8 +101,10 @@ void runCase(const Case& c, int threads, const Arguments& args, const fs::path& 
         const StageSeconds& s = result.seconds;
         const GeometrySubStages geometry = GeometrySubStages::from(clock);
         const double geometryRest = s.geometry - geometry.total();
-        const double other = total - read - s.geometry - s.seeds - s.grid - s.evolution - s.cut - write;
+        const double other = total - read - s.total() - write;
         const double updates = static_cast<double>(result.frontStatistics.advectedVoxels);
+        const std::size_t workingPoints =
+            result.workingPoints.empty() ? cloud.size() : result.workingPoints.size();
         const double unlabeled = double(result.cutStatistics.unlabeledBefore) / double(cloud.size());
         const std::size_t segments =
             std::set<std::int32_t>(result.labels.begin(), result.labels.end()).size() -
@@ -109,10 +113,11 @@ void runCase(const Case& c, int threads, const Arguments& args, const fs::path& 
         if (c.hasTruth) error = compareRegions(cloud.intAttributes.at("label"), result.labels).randIndexError;
 
         std::printf("| %s | %zu | %d | %zu | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f | "
-                    "%.3f | %.3f | %.3f | %.3f | %.3f | %.0f | %.0f | %.2f | %.3f | %.2f | %.3f |\n",
+                    "%.3f | %.3f | %.3f | %.3f | %.3f | %.3f | %.0f | %zu | %.0f | %.2f | %.3f | %.2f | %.3f |\n",
                     c.name.c_str(), cloud.size(), threads, result.seeds.size(), read,
                     geometry.neighbours, geometry.normals, geometry.curvature, geometry.smoothing,
-                    geometryRest, s.seeds, s.grid, s.evolution, s.cut, write, other, total, peak,
+                    geometryRest, s.seeds, s.grid, s.evolution, s.cut, s.workingSet, write, other,
+                    total, peak, workingPoints,
                     cloud.size() / total / 1e3, updates / s.evolution / 1e6, oracle,
                     oracle > 0 ? s.evolution / oracle : 0.0, unlabeled);
         if (args.json.empty()) return;
@@ -120,7 +125,8 @@ void runCase(const Case& c, int threads, const Arguments& args, const fs::path& 
         for (const auto& [path, seconds] : clock.selfSeconds()) operations[joinPath(path)] = seconds;
         const nlohmann::ordered_json row{
             {"case", c.name}, {"kind", c.kind}, {"input", c.file.filename().string()},
-            {"points", cloud.size()}, {"threads", threads}, {"seed_mode", c.seedMode},
+            {"points", cloud.size()}, {"working_points", workingPoints}, {"threads", threads},
+            {"seed_mode", c.seedMode},
             {"seeds", result.seeds.size()}, {"segments", segments}, {"voxel_size", result.voxelSize},
             {"shell_voxels", result.shellVoxels}, {"steps", result.frontStatistics.steps},
             {"advected_voxels", updates},
@@ -128,7 +134,8 @@ void runCase(const Case& c, int threads, const Arguments& args, const fs::path& 
              {{"read", read}, {"neighbours", geometry.neighbours}, {"normals", geometry.normals},
               {"curvature", geometry.curvature}, {"smoothing", geometry.smoothing},
               {"geometry_rest", geometryRest}, {"geometry", s.geometry}, {"seeds", s.seeds},
-              {"grid", s.grid}, {"evolution", s.evolution}, {"cut", s.cut}, {"write", write},
+              {"grid", s.grid}, {"evolution", s.evolution}, {"cut", s.cut},
+              {"working_set", s.workingSet}, {"write", write},
               {"other", other}, {"total", total}, {"oracle", oracle}}},
             {"peak_mb", peak},
             {"points_per_second", cloud.size() / total},
@@ -149,6 +156,7 @@ std::vector<Case> makeCases(const Arguments& args, const fs::path& scratch)
         const PointCloud shape = generateShape(args.shape, options);
         Case c;
         c.name = args.shape + " " + std::to_string(n / 1000) + "k";
+        if (args.workingPoints == 0 && n > SegmentationOptions{}.workingPoints) c.name += ", every point";
         c.kind = "generated";
         c.seedMode = "truth";
         c.file = scratch / (args.shape + "_" + std::to_string(n) + ".ply");
@@ -192,6 +200,8 @@ int main(int argc, char** argv)
     app.add_flag("!--no-oracle", args.oracle, "Do not time the fast-marching oracle");
     app.add_option("--voxel-size", args.voxelSize.voxelSize, "Voxel size of every case, world units")
         ->check(CLI::PositiveNumber);
+    app.add_option("--working-points", args.workingPoints,
+                   "Segment clouds of more points on an even subset of this many (0: every point)");
     app.add_option("--voxel-factor", args.voxelSize.spacingFactor,
                    "Voxel size in mean point spacings (when --voxel-size is not given)")
         ->check(CLI::PositiveNumber);
@@ -204,9 +214,10 @@ int main(int argc, char** argv)
         const std::vector<Case> cases = makeCases(args, scratch);
         std::printf("| case | points | threads | seeds | read s | neighbours s | normals s | "
                     "curvature s | smoothing s | geometry rest s | seeds s | grid s | evolution s | "
-                    "cut s | write s | other s | total s | peak MB | k points/s | M updates/s | "
-                    "oracle s | evolution/oracle | unlabeled before cut |\n"
-                    "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+                    "cut s | working set s | write s | other s | total s | peak MB | working points | "
+                    "k points/s | M updates/s | oracle s | evolution/oracle | unlabeled before cut |\n"
+                    "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+                    "---|---|---|---|\n");
         for (const Case& c : cases) {
             for (int threads : args.threads) runCase(c, threads, args, scratch);
         }

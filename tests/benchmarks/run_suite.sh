@@ -77,6 +77,16 @@ for size in "${small_sizes[@]}"; do
       --scan none --json "$BENCH_OUT/segmentation.jsonl" | tee -a "$BENCH_OUT/segmentation.md"
   done
 done
+# The clouds larger than the default working set (SegmentationOptions::
+# workingPoints, read from the CLI's help) again on every point: what the
+# subset costs and saves.
+working_default=$("$CLI" segment --help | sed -n 's/.*--working-points N:[^=]*=\([0-9]*\).*/\1/p')
+for size in "${small_sizes[@]}"; do
+  if [ "$size" -gt "${working_default:-0}" ]; then
+    run "$BENCH/bench_segmentation" --sizes "$size" --threads "${BENCH_THREADS##*,}" --shape "$BENCH_SHAPE" \
+      --scan none --working-points 0 --json "$BENCH_OUT/segmentation.jsonl" | tee -a "$BENCH_OUT/segmentation.md"
+  fi
+done
 if [ "$BENCH_SCANS" = 1 ]; then
   for threads in "${thread_counts[@]}"; do
     run "$BENCH/bench_segmentation" --sizes 0 --threads "$threads" \

@@ -49,7 +49,7 @@ void segmentAndReport(const DemoArguments& args, const PointCloud& shape, const 
                              args.geometry);
 
     writePng(renderPointCloud(shape.positions, colorsFromLabels(result.labels),
-                              result.geometry.normals.normals, RenderOptions{}, &interrupter),
+                              result.normals, RenderOptions{}, &interrupter),
              args.folder / (name + ".png"));
 
     const RegionMeasures before = compareRegions(shape.intAttributes.at("label"), result.frontLabels);
@@ -59,8 +59,7 @@ void segmentAndReport(const DemoArguments& args, const PointCloud& shape, const 
                 name.c_str(), result.seeds.size(), after.resultSegmentCount, after.randIndexError,
                 before.randIndexError,
                 100.0 * result.cutStatistics.unlabeledBefore / double(shape.size()),
-                result.seconds.geometry + result.seconds.seeds + result.seconds.grid +
-                    result.seconds.evolution + result.seconds.cut);
+                result.seconds.total());
 }
 
 void runDemo(const DemoArguments& args)

@@ -93,6 +93,7 @@ std::map<std::string, std::string> SegmentationArguments::metadata(
         {"vdbseg_crease_concave_offset", number(resolved.creaseOffsets.concave)},
         {"vdbseg_crease_convex_offset", number(resolved.creaseOffsets.convex)},
         {"vdbseg_measure_dilation", number(resolved.measureDilation)},
+        {"vdbseg_working_points", number(double(resolved.workingPoints))},
         {"vdbseg_shell_thickness", number(resolved.shellThickness)},
         {"vdbseg_band_half_width", number(f.halfWidth)},
         {"vdbseg_seed_radius", number(f.seedRadius)},
@@ -151,6 +152,13 @@ void addSegmentationOptions(CLI::App& command, SegmentationArguments& args)
                        "Radius, in neighbourhood radii R, of a maximum filter applied to the "
                        "measure before it reaches the grid (closes gaps in creases; 0: none)")
         ->check(CLI::Range(0.f, kMaxMeasureDilation))
+        ->capture_default_str();
+    command.add_option("--working-points", o.workingPoints,
+                       "Clouds of more points are segmented on an even subset of about N "
+                       "points (explicit seeds kept in it) and every point takes the label of "
+                       "its nearest subset point; 0: work on every point")
+        ->check(CLI::Range(std::size_t{0}, std::size_t{4'000'000'000}))
+        ->type_name("N")
         ->capture_default_str();
     command.add_option("--voxel-size", o.voxelSize.voxelSize,
                        "Voxel size in world units (default: --voxel-factor x mean spacing)")

@@ -46,6 +46,8 @@ nlohmann::ordered_json segmentationReport(const std::filesystem::path& input,
     nlohmann::ordered_json report;
     report["input"] = input.string();
     report["points"] = result.labels.size();
+    report["working_points"] =
+        result.workingPoints.empty() ? result.labels.size() : result.workingPoints.size();
     report["voxel_size"] = result.voxelSize;
     report["shell_voxels"] = result.shellVoxels;
     report["curvature_scale"] = result.curvatureScale;
@@ -100,7 +102,8 @@ nlohmann::ordered_json segmentationReport(const std::filesystem::path& input,
                          {"seeds", result.seconds.seeds},
                          {"grid", result.seconds.grid},
                          {"evolution", result.seconds.evolution},
-                         {"cut", result.seconds.cut}};
+                         {"cut", result.seconds.cut},
+                         {"working_set", result.seconds.workingSet}};
     report["peak_memory_bytes"] = peakMemoryBytes();
     report["parameters"] = segmentation.metadata(geometry);
     return report;
@@ -186,7 +189,7 @@ void writeSegmentationOutputs(const SegmentationOutputs& outputs, const std::fil
     std::optional<std::filesystem::path> createdFolder;
     try {
         PointCloud labelled = cloud;
-        labelled.normals = result.geometry.normals.normals;
+        labelled.normals = result.normals;
         labelled.colors = colorsFromLabels(result.labels);
         labelled.intAttributes["label"] = result.labels;
         labelled.floatAttributes["curvature"] = result.speedCurvature;
