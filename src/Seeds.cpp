@@ -11,6 +11,10 @@
 #include <limits>
 #include <map>
 #include <string_view>
+#include <utility>
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_reduce.h>
 
 namespace vdbseg {
 
@@ -238,14 +242,14 @@ SeedSpec parseSeedSpec(const SeedOptionStrings& options)
     return spec;
 }
 
-std::vector<Seed> resolveSeeds(const std::vector<SeedRequest>& requests,
-                               const std::vector<Eigen::Vector3f>& positions,
-                               const NeighborIndex& index)
+namespace {
+
+/// resolveSeeds() with @a nearest(position) finding the sample a position
+/// snaps to.
+template <class Nearest>
+std::vector<Seed> resolveWith(const std::vector<SeedRequest>& requests,
+                              const std::vector<Eigen::Vector3f>& positions, const Nearest& nearest)
 {
-    if (index.size() != positions.size()) {
-        throw ParameterError("seeds: the neighbour index has " + std::to_string(index.size()) +
-                             " points, the cloud " + std::to_string(positions.size()));
-    }
     const std::size_t n = positions.size();
     std::vector<Seed> seeds;
     std::map<std::uint32_t, std::size_t> seedAt; // point -> position in seeds
@@ -263,7 +267,7 @@ std::vector<Seed> resolveSeeds(const std::vector<SeedRequest>& requests,
                 throw InputError(request.origin + ": seed position is not finite");
             }
             if (n == 0) throw InputError(request.origin + ": the cloud has no point");
-            seed.point = index.nearest(request.position);
+            seed.point = nearest(request.position);
             seed.snapDistance = (positions[seed.point] - request.position).norm();
         }
         const auto [where, inserted] = seedAt.emplace(seed.point, seeds.size());
@@ -275,6 +279,41 @@ std::vector<Seed> resolveSeeds(const std::vector<SeedRequest>& requests,
         seeds.push_back(std::move(seed));
     }
     return seeds;
+}
+
+} // namespace
+
+std::vector<Seed> resolveSeeds(const std::vector<SeedRequest>& requests,
+                               const std::vector<Eigen::Vector3f>& positions,
+                               const NeighborIndex& index)
+{
+    if (index.size() != positions.size()) {
+        throw ParameterError("seeds: the neighbour index has " + std::to_string(index.size()) +
+                             " points, the cloud " + std::to_string(positions.size()));
+    }
+    return resolveWith(requests, positions,
+                       [&index](const Eigen::Vector3f& position) { return index.nearest(position); });
+}
+
+std::vector<Seed> resolveSeeds(const std::vector<SeedRequest>& requests,
+                               const std::vector<Eigen::Vector3f>& positions)
+{
+    return resolveWith(requests, positions, [&positions](const Eigen::Vector3f& position) {
+        // The nearest sample by a scan: the lowest index among equally near.
+        using Best = std::pair<float, std::uint32_t>;
+        return tbb::parallel_reduce(
+                   tbb::blocked_range<std::size_t>(0, positions.size(), 16384),
+                   Best{std::numeric_limits<float>::infinity(), 0},
+                   [&](const tbb::blocked_range<std::size_t>& range, Best best) {
+                       for (std::size_t i = range.begin(); i < range.end(); ++i) {
+                           const float d2 = (positions[i] - position).squaredNorm();
+                           if (d2 < best.first) best = {d2, static_cast<std::uint32_t>(i)};
+                       }
+                       return best;
+                   },
+                   [](const Best& a, const Best& b) { return std::min(a, b); })
+            .second;
+    });
 }
 
 SeedPlacement placeSeeds(const NeighborGraph& neighbors, const std::vector<float>& strength,

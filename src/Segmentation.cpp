@@ -165,7 +165,7 @@ std::vector<T> expand(const std::vector<T>& workingValues, const std::vector<std
     return values;
 }
 
-/// The pipeline on the even subset of @a cloud, its labels carried to every
+/// The pipeline on a random subset of @a cloud, its labels carried to every
 /// point by the nearest subset member.
 SegmentationResult segmentWorkingSet(const PointCloud& cloud, const SeedSpec& seedSpec,
                                      const SegmentationOptions& options,
@@ -173,11 +173,7 @@ SegmentationResult segmentWorkingSet(const PointCloud& cloud, const SeedSpec& se
 {
     // Explicit seeds are matched to the whole cloud, as without a working
     // set (same snapping, same errors), and then kept in the subset.
-    std::vector<Seed> explicitSeeds;
-    if (!seedSpec.explicitSeeds.empty()) {
-        const NeighborIndex index(cloud.positions);
-        explicitSeeds = resolveSeeds(seedSpec.explicitSeeds, cloud.positions, index);
-    }
+    const std::vector<Seed> explicitSeeds = resolveSeeds(seedSpec.explicitSeeds, cloud.positions);
     std::vector<std::uint32_t> keep;
     for (const Seed& seed : explicitSeeds) keep.push_back(seed.point);
 
@@ -187,7 +183,7 @@ SegmentationResult segmentWorkingSet(const PointCloud& cloud, const SeedSpec& se
     {
         StageTimer timer(selectSeconds);
         ScopedOperation operation(interrupter, "working set");
-        subset = subsampleEvenly(cloud.positions, options.workingPoints, keep);
+        subset = subsamplePoints(cloud.size(), options.workingPoints, keep);
         working.positions.reserve(subset.size());
         for (std::uint32_t i : subset) working.positions.push_back(cloud.positions[i]);
         if (cloud.hasNormals()) {

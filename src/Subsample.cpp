@@ -2,123 +2,57 @@
 
 #include <vdbseg/Error.h>
 #include <vdbseg/NeighborIndex.h>
-#include <vdbseg/PointCloud.h>
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
-#include <tbb/parallel_sort.h>
 
 #include <algorithm>
-#include <cmath>
 #include <string>
-#include <tuple>
+#include <utility>
 
 namespace vdbseg {
 
 namespace {
 
-/// Cells per axis stay below 2^21 so that a cell's three coordinates pack
-/// into one 64-bit key.
-constexpr double kMaxCellsPerAxis = double((1u << 21) - 2);
-
-struct CellGrid
+/// A fixed pseudo-random rank of point @a i (SplitMix64's finalizer).
+std::uint64_t pointRank(std::uint64_t i)
 {
-    Eigen::Vector3d origin;
-    double edge = 0.0;
-
-    Eigen::Vector3d coordinates(const Eigen::Vector3f& p) const
-    {
-        return ((p.cast<double>() - origin) / edge).array().floor().matrix();
-    }
-    std::uint64_t key(const Eigen::Vector3f& p) const
-    {
-        const Eigen::Vector3d c = coordinates(p);
-        return static_cast<std::uint64_t>(c.x()) << 42 | static_cast<std::uint64_t>(c.y()) << 21 |
-               static_cast<std::uint64_t>(c.z());
-    }
-    /// Squared distance from @a p to the centre of its cell, in cell edges.
-    double centreDistance2(const Eigen::Vector3f& p) const
-    {
-        const Eigen::Vector3d local = (p.cast<double>() - origin) / edge;
-        return (local - local.array().floor().matrix() - Eigen::Vector3d::Constant(0.5))
-            .squaredNorm();
-    }
-};
-
-std::vector<std::uint64_t> cellKeys(const std::vector<Eigen::Vector3f>& positions,
-                                    const CellGrid& grid)
-{
-    std::vector<std::uint64_t> keys(positions.size());
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, positions.size(), 4096),
-                      [&](const tbb::blocked_range<std::size_t>& range) {
-        for (std::size_t i = range.begin(); i < range.end(); ++i) keys[i] = grid.key(positions[i]);
-    });
-    return keys;
-}
-
-std::size_t occupiedCells(const std::vector<Eigen::Vector3f>& positions, const CellGrid& grid)
-{
-    std::vector<std::uint64_t> keys = cellKeys(positions, grid);
-    tbb::parallel_sort(keys.begin(), keys.end());
-    return static_cast<std::size_t>(std::unique(keys.begin(), keys.end()) - keys.begin());
+    i += 0x9e3779b97f4a7c15ull;
+    i = (i ^ (i >> 30)) * 0xbf58476d1ce4e5b9ull;
+    i = (i ^ (i >> 27)) * 0x94d049bb133111ebull;
+    return i ^ (i >> 31);
 }
 
 } // namespace
 
-std::vector<std::uint32_t> subsampleEvenly(const std::vector<Eigen::Vector3f>& positions,
-                                           std::size_t target,
+std::vector<std::uint32_t> subsamplePoints(std::size_t pointCount, std::size_t target,
                                            const std::vector<std::uint32_t>& keep)
 {
     if (target == 0) throw ParameterError("the subsample size must be at least 1");
-    const std::size_t n = positions.size();
     for (std::uint32_t k : keep) {
-        if (k >= n) {
+        if (k >= pointCount) {
             throw ParameterError("subsample: point " + std::to_string(k) + " to keep is not below " +
-                                 std::to_string(n));
+                                 std::to_string(pointCount));
         }
     }
     std::vector<std::uint32_t> subset;
-    if (n <= target) {
-        subset.resize(n);
-        for (std::size_t i = 0; i < n; ++i) subset[i] = static_cast<std::uint32_t>(i);
+    if (pointCount <= target) {
+        subset.resize(pointCount);
+        for (std::size_t i = 0; i < pointCount; ++i) subset[i] = static_cast<std::uint32_t>(i);
         return subset;
     }
-
-    const BoundingBox bounds = computeBounds(positions);
-    const Eigen::Vector3d extent = (bounds.max - bounds.min).cast<double>();
-    CellGrid grid;
-    grid.origin = bounds.min.cast<double>();
-    const double smallestEdge = std::max(extent.maxCoeff() / kMaxCellsPerAxis, 1e-30);
-    // A surface fills cells in proportion to edge^-2; a few corrections of
-    // the edge by sqrt(count / target) land within 10% of the target.
-    grid.edge = std::max(extent.norm() / std::sqrt(double(target)), smallestEdge);
-    std::size_t cells = occupiedCells(positions, grid);
-    for (int attempt = 0; attempt < 8; ++attempt) {
-        const double ratio = double(cells) / double(target);
-        if (ratio >= 0.9 && ratio <= 1.1) break;
-        const double edge = std::max(grid.edge * std::sqrt(ratio), smallestEdge);
-        if (edge == grid.edge) break;
-        grid.edge = edge;
-        cells = occupiedCells(positions, grid);
-    }
-
-    // Per cell, the point nearest to its centre: sort by (cell, distance,
-    // index) and keep each cell's first.
-    const std::vector<std::uint64_t> keys = cellKeys(positions, grid);
-    std::vector<std::tuple<std::uint64_t, double, std::uint32_t>> order(n);
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 4096),
+    // The target lowest ranks; (rank, index) pairs are distinct, so the
+    // choice is a strict order and does not depend on the sort.
+    std::vector<std::pair<std::uint64_t, std::uint32_t>> ranked(pointCount);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, pointCount, 8192),
                       [&](const tbb::blocked_range<std::size_t>& range) {
         for (std::size_t i = range.begin(); i < range.end(); ++i) {
-            order[i] = {keys[i], grid.centreDistance2(positions[i]), static_cast<std::uint32_t>(i)};
+            ranked[i] = {pointRank(i), static_cast<std::uint32_t>(i)};
         }
     });
-    tbb::parallel_sort(order.begin(), order.end());
-    subset.reserve(cells + keep.size());
-    for (std::size_t i = 0; i < n; ++i) {
-        if (i == 0 || std::get<0>(order[i]) != std::get<0>(order[i - 1])) {
-            subset.push_back(std::get<2>(order[i]));
-        }
-    }
+    std::nth_element(ranked.begin(), ranked.begin() + static_cast<std::ptrdiff_t>(target), ranked.end());
+    subset.reserve(target + keep.size());
+    for (std::size_t i = 0; i < target; ++i) subset.push_back(ranked[i].second);
     subset.insert(subset.end(), keep.begin(), keep.end());
     std::sort(subset.begin(), subset.end());
     subset.erase(std::unique(subset.begin(), subset.end()), subset.end());

@@ -187,6 +187,17 @@ TEST(SeedResolution, IndicesAndNearestSamples)
     EXPECT_EQ(seeds[2].point, 99u);
     EXPECT_EQ(seeds[2].origin, "--seed-points item 2");
     EXPECT_EQ(vdbseg::seedPoints(seeds), (std::vector<std::uint32_t>{5, 23, 99}));
+
+    // Without a k-d tree, the scan finds the same samples.
+    const std::vector<vdbseg::Seed> scanned = vdbseg::resolveSeeds(
+        vdbseg::parseSeedSpec({std::string("5"), std::string("2.2 3.1 0.4; 9 9 9"), {}, {}}).explicitSeeds,
+        positions);
+    ASSERT_EQ(scanned.size(), seeds.size());
+    for (std::size_t k = 0; k < seeds.size(); ++k) {
+        EXPECT_EQ(scanned[k].point, seeds[k].point) << k;
+        EXPECT_EQ(scanned[k].snapDistance, seeds[k].snapDistance) << k;
+        EXPECT_EQ(scanned[k].origin, seeds[k].origin) << k;
+    }
 }
 
 TEST(SeedResolution, InvalidSeedsAreClearErrors)
@@ -211,6 +222,11 @@ TEST(SeedResolution, InvalidSeedsAreClearErrors)
     notFinite.origin = "made by hand";
     expectError<InputError>([&] { vdbseg::resolveSeeds({notFinite}, positions, index); },
                             {"made by hand", "not finite"});
+    expectError<InputError>([&] { vdbseg::resolveSeeds({notFinite}, positions); },
+                            {"made by hand", "not finite"});
+    expectError<InputError>(
+        [&] { vdbseg::resolveSeeds(vdbseg::parseSeedSpec({std::string("23"), std::string("2.4 2.9 0"), {}, {}}).explicitSeeds, positions); },
+        {"--seed-points item 1", "--seeds item 1", "both point 23"});
     const std::vector<Eigen::Vector3f> none;
     const vdbseg::NeighborIndex emptyIndex(none);
     expectError<InputError>([&] { vdbseg::resolveSeeds(vdbseg::parseSeedIndices("0"), none, emptyIndex); },

@@ -1,4 +1,4 @@
-// The even subset and the nearest-member map that segmentPointCloud() uses on
+// The random subset and the nearest-member map that segmentPointCloud() uses on
 // clouds denser than SegmentationOptions::workingPoints (Subsample.h).
 #include <vdbseg/Error.h>
 #include <vdbseg/Subsample.h>
@@ -30,27 +30,30 @@ std::vector<Eigen::Vector3f> randomSquare(std::size_t n, unsigned seed = 7)
     return points;
 }
 
-TEST(Subsample, HoldsAboutTheTargetAndCoversTheSurfaceEvenly)
+TEST(Subsample, HoldsTheTargetAndIsAnUnbiasedSampleOfANoisySurface)
 {
-    const std::vector<Eigen::Vector3f> points = randomSquare(50'000);
-    const std::size_t target = 5'000;
-    const std::vector<std::uint32_t> subset = subsampleEvenly(points, target);
-    EXPECT_GE(subset.size(), 9 * target / 10);
-    EXPECT_LE(subset.size(), 11 * target / 10);
+    // A noisy plane z = noise: a subset must keep the noise as it is. A
+    // voxel-grid filter with cubes as thick as the noise keeps a point in
+    // every cube that catches a tail of it: on a model of this cloud, 8,092
+    // cubes of edge 0.02 (first point of each) had a z spread of 0.0164.
+    std::mt19937 random(3);
+    std::uniform_real_distribution<float> unit(0.f, 1.f);
+    std::normal_distribution<float> noise(0.f, 0.01f);
+    std::vector<Eigen::Vector3f> points(100'000);
+    for (Eigen::Vector3f& p : points) p = {unit(random), unit(random), noise(random)};
+    const std::size_t target = 10'000;
+    const std::vector<std::uint32_t> subset = subsamplePoints(points.size(), target);
+    ASSERT_EQ(subset.size(), target);
     EXPECT_TRUE(std::is_sorted(subset.begin(), subset.end()));
     EXPECT_EQ(std::adjacent_find(subset.begin(), subset.end()), subset.end());
-
-    // Even: every point lies within about one mean member spacing of a
-    // member (0.99 of sqrt(area / members) here). A random subset of the
-    // same size leaves holes: its farthest point would be about
-    // sqrt(ln(50000) / (pi 5000)) = 1.85 spacings away.
-    const std::vector<std::uint32_t> nearest = nearestSubsetMember(points, subset);
-    const float spacing = std::sqrt(1.f / float(subset.size()));
-    float farthest = 0.f;
-    for (std::size_t i = 0; i < points.size(); ++i) {
-        farthest = std::max(farthest, (points[i] - points[subset[nearest[i]]]).norm());
+    double sum2 = 0.0;
+    std::size_t lowerHalf = 0;
+    for (std::uint32_t i : subset) {
+        sum2 += double(points[i].z()) * points[i].z();
+        lowerHalf += points[i].x() < 0.5f;
     }
-    EXPECT_LT(farthest, 1.3f * spacing);
+    EXPECT_NEAR(std::sqrt(sum2 / double(target)), 0.01, 0.0005);
+    EXPECT_NEAR(double(lowerHalf) / double(target), 0.5, 0.02); // no part of the cloud preferred
 }
 
 TEST(Subsample, KeepsTheRequiredPointsAndDoesNotDependOnTheThreadCount)
@@ -60,8 +63,9 @@ TEST(Subsample, KeepsTheRequiredPointsAndDoesNotDependOnTheThreadCount)
     std::vector<std::uint32_t> subsets[2];
     for (int threads : {1, 2}) {
         tbb::global_control control(tbb::global_control::max_allowed_parallelism, threads);
-        subsets[threads - 1] = subsampleEvenly(points, 2'000, keep);
+        subsets[threads - 1] = subsamplePoints(points.size(), 2'000, keep);
     }
+    EXPECT_LE(subsets[0].size(), 2'003u);
     EXPECT_EQ(subsets[0], subsets[1]);
     for (std::uint32_t k : keep) {
         EXPECT_TRUE(std::binary_search(subsets[0].begin(), subsets[0].end(), k)) << k;
@@ -71,7 +75,7 @@ TEST(Subsample, KeepsTheRequiredPointsAndDoesNotDependOnTheThreadCount)
 TEST(Subsample, ACloudNoLargerThanTheTargetIsKeptWhole)
 {
     const std::vector<Eigen::Vector3f> points = randomSquare(500);
-    const std::vector<std::uint32_t> subset = subsampleEvenly(points, 500);
+    const std::vector<std::uint32_t> subset = subsamplePoints(points.size(), 500);
     ASSERT_EQ(subset.size(), 500u);
     for (std::size_t i = 0; i < subset.size(); ++i) EXPECT_EQ(subset[i], i);
 }
@@ -94,8 +98,8 @@ TEST(Subsample, NearestMemberMatchesABruteForceSearch)
 TEST(Subsample, RejectsAZeroTargetAndIndicesOutOfRange)
 {
     const std::vector<Eigen::Vector3f> points = randomSquare(100);
-    EXPECT_THROW(subsampleEvenly(points, 0), ParameterError);
-    EXPECT_THROW(subsampleEvenly(points, 10, {100}), ParameterError);
+    EXPECT_THROW(subsamplePoints(points.size(), 0), ParameterError);
+    EXPECT_THROW(subsamplePoints(points.size(), 10, {100}), ParameterError);
     EXPECT_THROW(nearestSubsetMember(points, {}), ParameterError);
     EXPECT_THROW(nearestSubsetMember(points, {3, 100}), ParameterError);
 }

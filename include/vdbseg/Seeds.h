@@ -120,6 +120,14 @@ std::vector<Seed> resolveSeeds(const std::vector<SeedRequest>& requests,
                                const std::vector<Eigen::Vector3f>& positions,
                                const NeighborIndex& index);
 
+/// @brief resolveSeeds() without a k-d tree: a position snaps to its nearest
+///        sample by a parallel scan of the N points (the lowest index among
+///        equally near ones). For a few seeds in a large cloud that has no
+///        index yet, the scans cost less than building one.
+/// @throw as resolveSeeds()
+std::vector<Seed> resolveSeeds(const std::vector<SeedRequest>& requests,
+                               const std::vector<Eigen::Vector3f>& positions);
+
 /// @brief Tuning of placeSeeds(). The defaults suit clouds of 10^4 to 10^6
 ///        points.
 struct SeedPlacementOptions

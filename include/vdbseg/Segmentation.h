@@ -36,13 +36,13 @@ constexpr std::size_t kMinWorkingPoints = 1000;
 ///        measurements in docs/segmentation.md chose.
 struct SegmentationOptions
 {
-    /// Clouds of more points are segmented on an even subset of about this
-    /// many (subsampleEvenly(), Subsample.h; explicit seeds always in it),
-    /// and every other point takes the label of its nearest subset member.
+    /// Clouds of more points are segmented on a random subset of this many
+    /// (subsamplePoints(), Subsample.h; explicit seeds always in it), and
+    /// every other point takes the label of its nearest subset member.
     /// Beyond this density the fronts and the cut gain little and cost in
     /// proportion (docs/segmentation.md, "Working set"). 0: every point;
     /// else at least kMinWorkingPoints.
-    std::size_t workingPoints = 200000;
+    std::size_t workingPoints = 50000;
     GeometryOptions geometry;   ///< neighbourhoods, normals, curvatures, smoothing
     /// The curvature measure that slows the fronts (SpeedField.h).
     CurvatureMeasure speedCurvature = CurvatureMeasure::Crease;

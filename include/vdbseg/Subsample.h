@@ -1,10 +1,9 @@
 /// @file Subsample.h
-/// @brief A spatially even subset of a dense cloud (one point per cell of a
-///        uniform grid, as a voxel-grid filter), and the map that carries
-///        values found on the subset back to every point: how
-///        segmentPointCloud() bounds the work on clouds denser than the
-///        segmentation needs (SegmentationOptions::workingPoints,
-///        docs/segmentation.md "Working set").
+/// @brief A random subset of a dense cloud, and the map that carries values
+///        found on the subset back to every point: how segmentPointCloud()
+///        bounds the work on clouds denser than the segmentation needs
+///        (SegmentationOptions::workingPoints, docs/segmentation.md
+///        "Working set").
 #pragma once
 
 #include <Eigen/Core>
@@ -15,20 +14,23 @@
 
 namespace vdbseg {
 
-/// @brief About @a target points of @a positions, spread evenly: the cubes
-///        of a uniform grid, with the edge chosen so that about @a target of
-///        them hold a point, each keep the point nearest to their centre
-///        (the lowest index among equally near ones).
-/// @param positions  N points, world units, finite
-/// @param target     wanted size, >= 1; the result holds between 0.9 and
-///                   1.1 x target points unless the cloud's shape forbids it
-///                   (e.g. fewer distinct positions)
-/// @param keep       indices that must be in the result (e.g. seeds); each < N
-/// @return indices into @a positions, ascending, without repeats; all of
-///         them when N <= target. Deterministic, whatever the thread count.
+/// @brief @a target of the indices 0..N-1 (@a pointCount = N), each equally
+///        likely (the lowest of a fixed pseudo-random rank per index), plus
+///        those of @a keep.
+///
+/// A uniform subset of a sampled surface is a sampling of the same
+/// surface at lower density with the same noise. A voxel-grid filter (one
+/// point per occupied cube) spreads the points more evenly but is biased
+/// where the noise is as thick as a cube: cubes that catch only the tails of
+/// the noise keep a point each, and the subset comes out noisier than the
+/// cloud (docs/segmentation.md, "Working set").
+/// @param target  wanted size, >= 1
+/// @param keep    indices that must be in the result (e.g. seeds); each < N
+/// @return ascending indices without repeats: all of 0..N-1 when
+///         N <= target, else target of them and those of @a keep.
+///         Deterministic, whatever the thread count.
 /// @throw ParameterError when @a target is 0 or an index of @a keep is >= N
-std::vector<std::uint32_t> subsampleEvenly(const std::vector<Eigen::Vector3f>& positions,
-                                           std::size_t target,
+std::vector<std::uint32_t> subsamplePoints(std::size_t pointCount, std::size_t target,
                                            const std::vector<std::uint32_t>& keep = {});
 
 /// @brief For each of the N points, the position in @a subset of its nearest

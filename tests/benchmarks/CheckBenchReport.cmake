@@ -8,12 +8,12 @@ file(MAKE_DIRECTORY "${WORK_DIR}")
 
 # A 1M-point run with 1 and 2 threads, a quality run, PCL's tutorial run on
 # the same cloud and the bunny's showcase: just the fields the tables read.
-set(stage_seconds "\"read\":0.5,\"neighbours\":1,\"normals\":0.5,\"curvature\":0.5,\"smoothing\":0.5,\"geometry_rest\":0.2,\"seeds\":0,\"grid\":1,\"evolution\":\"EVOLUTION\",\"cut\":0.5,\"write\":0.2,\"other\":0.1")
+set(stage_seconds "\"read\":0.5,\"neighbours\":1,\"normals\":0.5,\"curvature\":0.5,\"smoothing\":0.5,\"geometry_rest\":0.2,\"seeds\":0,\"grid\":1,\"evolution\":\"EVOLUTION\",\"cut\":0.5,\"working_set\":0.3,\"write\":0.2,\"other\":0.1")
 string(REPLACE "\"EVOLUTION\"" "6" one_thread "${stage_seconds}")
 string(REPLACE "\"EVOLUTION\"" "3" two_threads "${stage_seconds}")
 file(WRITE "${WORK_DIR}/segmentation.jsonl"
-  "{\"case\":\"creature 1000k\",\"kind\":\"generated\",\"points\":1000000,\"threads\":1,\"seed_mode\":\"truth\",\"seeds\":7,\"segments\":7,\"shell_voxels\":5000000,\"steps\":900,\"seconds\":{${one_thread},\"total\":12,\"oracle\":2},\"peak_mb\":900,\"points_per_second\":83333,\"voxel_updates_per_second\":1e8,\"unlabeled_before_cut\":0.05,\"rand_index_error\":0.002}\n"
-  "{\"case\":\"creature 1000k\",\"kind\":\"generated\",\"points\":1000000,\"threads\":2,\"seed_mode\":\"truth\",\"seeds\":7,\"segments\":7,\"shell_voxels\":5000000,\"steps\":900,\"seconds\":{${two_threads},\"total\":8,\"oracle\":1},\"peak_mb\":1100,\"points_per_second\":125000,\"voxel_updates_per_second\":2e8,\"unlabeled_before_cut\":0.05,\"rand_index_error\":0.002}\n")
+  "{\"case\":\"creature 1000k\",\"kind\":\"generated\",\"points\":1000000,\"working_points\":50000,\"threads\":1,\"seed_mode\":\"truth\",\"seeds\":7,\"segments\":7,\"shell_voxels\":5000000,\"steps\":900,\"seconds\":{${one_thread},\"total\":12,\"oracle\":2},\"peak_mb\":900,\"points_per_second\":83333,\"voxel_updates_per_second\":1e8,\"unlabeled_before_cut\":0.05,\"rand_index_error\":0.002}\n"
+  "{\"case\":\"creature 1000k\",\"kind\":\"generated\",\"points\":1000000,\"working_points\":50000,\"threads\":2,\"seed_mode\":\"truth\",\"seeds\":7,\"segments\":7,\"shell_voxels\":5000000,\"steps\":900,\"seconds\":{${two_threads},\"total\":8,\"oracle\":1},\"peak_mb\":1100,\"points_per_second\":125000,\"voxel_updates_per_second\":2e8,\"unlabeled_before_cut\":0.05,\"rand_index_error\":0.002}\n")
 file(WRITE "${WORK_DIR}/quality.jsonl"
   "{\"shape\":\"cube\",\"points\":50000,\"noise\":0.0005,\"seeds\":\"auto\",\"rand_index_error\":0.01,\"gce\":0.02,\"hamming\":0.03,\"unlabeled_before_cut\":0.1,\"segments\":6,\"true_segments\":6,\"seconds\":1.5}\n")
 file(WRITE "${WORK_DIR}/pcl.jsonl"
@@ -57,7 +57,8 @@ set(expected
   "| 1M generated points, peak memory (RSS) | <= 1 GiB | 1100 MB | 300 MB | **no** |"
   "| level-set evolution against the eikonal oracle (fast marching) | within 5x | 3.00x at 1M; worst 3.00x (creature 1000k, 1 thread(s)) | - | yes |"
   "| 2 threads against 1, read to write | >= 1.7x | 1.50x (creature 1000k) | - | **no** |"
-  "| creature 1000k | 1.00M | 2 | 0.500 | 1.00 | 0.500 | 0.500 | 0.500 | 0.200 | 0.000 | 1.00 | 3.00 | 0.500 | 0.200 | 0.100 | 8.00 |"
+  "| creature 1000k | 1.00M | 2 | 0.500 | 1.00 | 0.500 | 0.500 | 0.500 | 0.200 | 0.000 | 1.00 | 3.00 | 0.500 | 0.300 | 0.200 | 0.100 | 8.00 |"
+  "| creature 1000k | 1.00M | 50k | 2 | truth 7 |"
   "| `cube` | 0.05% | PCL region growing, best of sweep (8°, 0.05) | 6 (6) | 0.0270 | 0.0000 | 0.0400 | 8.0% | 0.400 |"
   "| 3° (tutorial) | 1 | 0.0460 |"
   "No scan was present")

@@ -42,6 +42,7 @@ struct Arguments
     float stopSpeed = FrontOptions{}.stopSpeed;
     bool featureNormalsForCut = SegmentationOptions{}.featureNormalsForCut;
     float voxelFactor = VoxelSizeOptions{}.spacingFactor;
+    std::size_t workingPoints = SegmentationOptions{}.workingPoints;
     std::size_t cutNeighbors = BoundaryCutOptions{}.neighbors;
     std::string json;
 };
@@ -77,6 +78,7 @@ void run(const Arguments& args)
                     options.featureNormalsForCut = args.featureNormalsForCut;
                     options.voxelSize.spacingFactor = args.voxelFactor;
                     options.cut.neighbors = args.cutNeighbors;
+                    options.workingPoints = args.workingPoints;
                     if (args.range.size() == 2) {
                         (law.normalization == SpeedNormalization::Global ? law.lowPercentile : law.lowValue) = args.range[0];
                         (law.normalization == SpeedNormalization::Global ? law.highPercentile : law.highValue) = args.range[1];
@@ -106,6 +108,8 @@ void run(const Arguments& args)
                             {"stop_speed", args.stopSpeed},
                             {"feature_normals_for_cut", args.featureNormalsForCut},
                             {"voxel_factor", args.voxelFactor}, {"voxel_size", result.voxelSize},
+                            {"working_points", result.workingPoints.empty() ? shape.size()
+                                                                            : result.workingPoints.size()},
                             {"shell_voxels", result.shellVoxels},
                             {"evolution_seconds", result.seconds.evolution},
                             {"cut_neighbors", args.cutNeighbors},
@@ -156,6 +160,8 @@ int main(int argc, char** argv)
                  "Cut with the geometry stage's normals instead of the feature normals");
     app.add_option("--voxel-factor", args.voxelFactor, "Voxel size in mean point spacings")
         ->check(CLI::PositiveNumber);
+    app.add_option("--working-points", args.workingPoints,
+                   "Segment clouds of more points on an even subset of this many (0: every point)");
     app.add_option("--cut-neighbors", args.cutNeighbors, "Nearest neighbours in the cut's graph (0: all)");
     app.add_option("--json", args.json, "Also append one JSON line per run to this file");
     if (const std::optional<int> exitCode = parseArguments(app, argc, argv)) return *exitCode;
