@@ -172,8 +172,17 @@ SegmentationResult segmentWorkingSet(const PointCloud& cloud, const SeedSpec& se
                                      Interrupter* interrupter, const EvolutionObserver& observer)
 {
     // Explicit seeds are matched to the whole cloud, as without a working
-    // set (same snapping, same errors), and then kept in the subset.
-    const std::vector<Seed> explicitSeeds = resolveSeeds(seedSpec.explicitSeeds, cloud.positions);
+    // set (same snapping, same errors), and then kept in the subset. A scan
+    // of the points per position costs less than a k-d tree over all of
+    // them, up to a few dozen positions.
+    constexpr std::ptrdiff_t kMostScans = 32;
+    const std::ptrdiff_t positionSeeds =
+        std::count_if(seedSpec.explicitSeeds.begin(), seedSpec.explicitSeeds.end(),
+                      [](const SeedRequest& r) { return r.kind == SeedRequest::Kind::Position; });
+    const std::vector<Seed> explicitSeeds =
+        positionSeeds <= kMostScans
+            ? resolveSeeds(seedSpec.explicitSeeds, cloud.positions)
+            : resolveSeeds(seedSpec.explicitSeeds, cloud.positions, NeighborIndex(cloud.positions));
     std::vector<std::uint32_t> keep;
     for (const Seed& seed : explicitSeeds) keep.push_back(seed.point);
 
