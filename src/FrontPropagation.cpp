@@ -186,21 +186,49 @@ struct FrontPropagator::Impl
         }
     };
 
-    /// The path-speed cap of front @a index at @a voxel: the largest record
-    /// among the voxel and its face neighbours that the front owns, or 1
-    /// where it owns none of them (ahead of the front).
-    float pathCap(const Coord& voxel, std::int32_t index,
-                  openvdb::Int32Grid::ConstAccessor& ownerAccessor,
-                  std::optional<openvdb::FloatGrid::ConstAccessor>& capAccessor) const
+    /// The path-speed cap of a front at a voxel: the largest record among
+    /// the voxel and its face neighbours that the front owns, or 1 where it
+    /// owns none of them (ahead of the front). Reads the voxel's own leaves
+    /// directly: the accessors only for neighbours across a leaf face.
+    struct PathCapReader
     {
-        float cap = -1.f;
-        if (ownerAccessor.getValue(voxel) == index) cap = capAccessor->getValue(voxel);
-        for (const Coord& offset : levelset::kFaceOffsets) {
-            const Coord next = voxel + offset;
-            if (ownerAccessor.getValue(next) == index) cap = std::max(cap, capAccessor->getValue(next));
+        openvdb::Int32Grid::ConstAccessor owners;
+        openvdb::FloatGrid::ConstAccessor records;
+        const openvdb::Int32Tree::LeafNodeType* ownerLeaf = nullptr;
+        const FloatTree::LeafNodeType* recordLeaf = nullptr;
+
+        PathCapReader(const openvdb::Int32Grid& ownerGrid, const openvdb::FloatGrid& recordGrid)
+            : owners(ownerGrid.getConstAccessor()), records(recordGrid.getConstAccessor())
+        {
         }
-        return cap < 0.f ? 1.f : cap;
-    }
+        /// Looks up the leaves that hold @a voxel (any voxel of them).
+        void moveTo(const Coord& voxel)
+        {
+            ownerLeaf = owners.probeConstLeaf(voxel);
+            recordLeaf = records.probeConstLeaf(voxel);
+        }
+        /// The cap of front @a front at @a voxel, offset @a i in the current leaves.
+        float operator()(const Coord& voxel, Index i, std::int32_t front)
+        {
+            float cap = -1.f;
+            const bool leaves = ownerLeaf != nullptr && recordLeaf != nullptr;
+            if (leaves && ownerLeaf->getValue(i) == front) cap = recordLeaf->getValue(i);
+            const Index x = i >> 6, y = (i >> 3) & 7, z = i & 7;
+            const bool inLeaf[6] = {x > 0, x < 7, y > 0, y < 7, z > 0, z < 7};
+            constexpr int kStride[6] = {-64, 64, -8, 8, -1, 1}; // order of kFaceOffsets
+            for (int f = 0; f < 6; ++f) {
+                if (inLeaf[f]) {
+                    if (!leaves) continue; // a missing leaf holds no owned voxel
+                    const Index j = static_cast<Index>(static_cast<int>(i) + kStride[f]);
+                    if (ownerLeaf->getValue(j) == front) cap = std::max(cap, recordLeaf->getValue(j));
+                } else {
+                    const Coord next = voxel + levelset::kFaceOffsets[static_cast<std::size_t>(f)];
+                    if (owners.getValue(next) == front) cap = std::max(cap, records.getValue(next));
+                }
+            }
+            return cap < 0.f ? 1.f : cap;
+        }
+    };
 
     void advect(Front& front, std::int32_t index, FrontierSummary& frontier);
     /// Grows and re-initializes the band; returns the scratch buffer that
@@ -346,25 +374,24 @@ void FrontPropagator::Impl::advect(Front& front, std::int32_t index, FrontierSum
         [&](const tbb::blocked_range<std::size_t>& range, FrontierSummary summary) {
             SpeedLookup speedOf{*this, front};
             levelset::FaceNeighbours neighbours;
-            openvdb::Int32Grid::ConstAccessor ownerAccessor = owners->getConstAccessor();
-            std::optional<openvdb::FloatGrid::ConstAccessor> capAccessor;
-            if (pathSpeed) capAccessor.emplace(pathSpeed->getConstAccessor());
+            std::optional<PathCapReader> pathCap;
+            if (pathSpeed) pathCap.emplace(*owners, *pathSpeed);
             for (std::size_t n = range.begin(); n < range.end(); ++n) {
                 const levelset::FloatLeaf& leaf = leaves.leaf(n);
                 const levelset::LeafView view = leaves.view(n, kInput);
                 const float* phi = leaves.values(n, kInput);
                 float* result = leaves.values(n, 0);
                 speedOf.moveTo(leaf.origin());
+                if (pathCap) pathCap->moveTo(leaf.origin());
                 const auto* ownerLeaf = owners->tree().probeConstLeaf(leaf.origin());
                 for (auto voxel = leaf.getValueMask().beginOn(); voxel; ++voxel) {
                     const Index i = voxel.pos();
                     const float value = phi[i];
                     float freeSpeed = speedOf(i);
                     const std::int32_t owner = ownerLeaf ? ownerLeaf->getValue(i) : -1;
-                    if (pathSpeed && value <= 1.5f * h && freeSpeed > 0.f) {
-                        freeSpeed = std::min(freeSpeed,
-                                             pathCap(leaf.offsetToGlobalCoord(i), index,
-                                                     ownerAccessor, capAccessor));
+                    if (pathCap && value <= 1.5f * h && freeSpeed > 0.f) {
+                        freeSpeed =
+                            std::min(freeSpeed, (*pathCap)(leaf.offsetToGlobalCoord(i), i, index));
                     }
                     const float s = (owner == -1 || owner == index) ? freeSpeed : 0.f;
                     ++summary.bandVoxels;
@@ -530,15 +557,14 @@ void FrontPropagator::Impl::applyClaims()
     // order of this step's claims does not matter.
     std::vector<float> records;
     if (pathSpeed) {
-        openvdb::Int32Grid::ConstAccessor ownerAccessor = owners->getConstAccessor();
-        std::optional<openvdb::FloatGrid::ConstAccessor> capAccessor(pathSpeed->getConstAccessor());
+        PathCapReader pathCap(*owners, *pathSpeed);
         for (std::size_t i : winners) {
             const Front& front = fronts[static_cast<std::size_t>(all[i].front)];
             SpeedLookup speedOf{*this, front};
             speedOf.moveTo(all[i].voxel);
-            const float here = speedOf(FloatTree::LeafNodeType::coordToOffset(all[i].voxel));
-            records.push_back(
-                std::min(here, pathCap(all[i].voxel, all[i].front, ownerAccessor, capAccessor)));
+            pathCap.moveTo(all[i].voxel);
+            const Index offset = FloatTree::LeafNodeType::coordToOffset(all[i].voxel);
+            records.push_back(std::min(speedOf(offset), pathCap(all[i].voxel, offset, all[i].front)));
         }
     }
     auto capWriter = pathSpeed ? std::optional<openvdb::FloatGrid::Accessor>(pathSpeed->getAccessor())

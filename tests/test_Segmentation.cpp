@@ -177,6 +177,14 @@ TEST(Segmentation, DenseCloudsAreSegmentedOnAnEvenSubsetAndEveryPointLabeled)
                 error);
     EXPECT_LE(error, 0.02);
 
+    {
+        // The subset and the nearest members do not depend on the thread count.
+        tbb::global_control control(tbb::global_control::max_allowed_parallelism, 1);
+        const SegmentationResult oneThread = segmentPointCloud(cloud, seeds, options);
+        EXPECT_EQ(oneThread.workingPoints, result.workingPoints);
+        EXPECT_EQ(oneThread.labels, result.labels);
+    }
+
     options.workingPoints = 0;
     const SegmentationResult every = segmentPointCloud(cloud, seeds, options);
     EXPECT_TRUE(every.workingPoints.empty());
