@@ -241,11 +241,16 @@ void printSegmentationSummary(const SegmentationResult& result, std::size_t poin
     for (std::int32_t label : result.labels) ++segments[label];
     segments.erase(-1);
     const double n = static_cast<double>(std::max<std::size_t>(points, 1));
+    const std::string workingSet =
+        result.workingPoints.empty()
+            ? std::string()
+            : " (segmented on " + std::to_string(result.workingPoints.size()) +
+                  " of them, --working-points)";
     std::fprintf(stderr,
-                 "%zu points, %zu segments (%zu seeds); voxel size %g, %zu shell voxels, %d steps "
+                 "%zu points%s, %zu segments (%zu seeds); voxel size %g, %zu shell voxels, %d steps "
                  "(fronts: %s)\n"
                  "unlabeled by the fronts %.1f%%, after the cut %.1f%%\n",
-                 points, segments.size(), result.seeds.size(), double(result.voxelSize),
+                 points, workingSet.c_str(), segments.size(), result.seeds.size(), double(result.voxelSize),
                  result.shellVoxels, result.frontStatistics.steps, why.c_str(),
                  100.0 * result.cutStatistics.unlabeledBefore / n,
                  100.0 * result.cutStatistics.unlabeledAfter / n);
