@@ -192,6 +192,9 @@ struct FrontPropagator::Impl
     /// directly: the accessors only for neighbours across a leaf face.
     struct PathCapReader
     {
+        static_assert(openvdb::Int32Tree::LeafNodeType::LOG2DIM == 3 &&
+                          FloatTree::LeafNodeType::LOG2DIM == 3,
+                      "the offsets below assume 8^3 leaves");
         openvdb::Int32Grid::ConstAccessor owners;
         openvdb::FloatGrid::ConstAccessor records;
         const openvdb::Int32Tree::LeafNodeType* ownerLeaf = nullptr;

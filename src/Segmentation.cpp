@@ -28,6 +28,15 @@ private:
 
 } // namespace
 
+void validateWorkingPoints(std::size_t workingPoints)
+{
+    if (workingPoints != 0 && workingPoints < kMinWorkingPoints) {
+        throw ParameterError("--working-points " + std::to_string(workingPoints) +
+                             ": must be 0 (every point) or at least " +
+                             std::to_string(kMinWorkingPoints));
+    }
+}
+
 float curvatureScale(const SurfaceGeometry& geometry, const GeometryOptions& options, float voxelSize)
 {
     float scale = geometry.neighborhoodRadius;
@@ -171,27 +180,28 @@ SegmentationResult segmentWorkingSet(const PointCloud& cloud, const SeedSpec& se
                                      const SegmentationOptions& options,
                                      Interrupter* interrupter, const EvolutionObserver& observer)
 {
-    // Explicit seeds are matched to the whole cloud, as without a working
-    // set (same snapping, same errors), and then kept in the subset. A scan
-    // of the points per position costs less than a k-d tree over all of
-    // them, up to a few dozen positions.
-    constexpr std::ptrdiff_t kMostScans = 32;
-    const std::ptrdiff_t positionSeeds =
-        std::count_if(seedSpec.explicitSeeds.begin(), seedSpec.explicitSeeds.end(),
-                      [](const SeedRequest& r) { return r.kind == SeedRequest::Kind::Position; });
-    const std::vector<Seed> explicitSeeds =
-        positionSeeds <= kMostScans
-            ? resolveSeeds(seedSpec.explicitSeeds, cloud.positions)
-            : resolveSeeds(seedSpec.explicitSeeds, cloud.positions, NeighborIndex(cloud.positions));
-    std::vector<std::uint32_t> keep;
-    for (const Seed& seed : explicitSeeds) keep.push_back(seed.point);
-
+    std::vector<Seed> explicitSeeds;
     std::vector<std::uint32_t> subset;
     PointCloud working;
     double selectSeconds = 0.0, transferSeconds = 0.0;
     {
         StageTimer timer(selectSeconds);
         ScopedOperation operation(interrupter, "working set");
+        // Explicit seeds are matched to the whole cloud by the same rule as
+        // without a working set (the nearest sample; same errors), then kept
+        // in the subset. A scan of the points per position costs less than a
+        // k-d tree over all of them, up to a few dozen positions.
+        constexpr std::ptrdiff_t kMostScans = 32;
+        const std::ptrdiff_t positionSeeds =
+            std::count_if(seedSpec.explicitSeeds.begin(), seedSpec.explicitSeeds.end(),
+                          [](const SeedRequest& r) { return r.kind == SeedRequest::Kind::Position; });
+        explicitSeeds =
+            positionSeeds <= kMostScans
+                ? resolveSeeds(seedSpec.explicitSeeds, cloud.positions)
+                : resolveSeeds(seedSpec.explicitSeeds, cloud.positions, NeighborIndex(cloud.positions));
+        std::vector<std::uint32_t> keep;
+        for (const Seed& seed : explicitSeeds) keep.push_back(seed.point);
+
         subset = subsamplePoints(cloud.size(), options.workingPoints, keep);
         working.positions.reserve(subset.size());
         for (std::uint32_t i : subset) working.positions.push_back(cloud.positions[i]);
@@ -228,6 +238,15 @@ SegmentationResult segmentWorkingSet(const PointCloud& cloud, const SeedSpec& se
         result.frontLabels = expand(result.frontLabels, nearest);
         result.speedCurvature = expand(result.speedCurvature, nearest);
         result.normals = expand(result.geometry.normals.normals, nearest);
+        // A point's own normal, where the cloud has a usable one, rather than
+        // its nearest member's.
+        if (cloud.hasNormals()) {
+            for (std::size_t i = 0; i < cloud.size(); ++i) {
+                const Eigen::Vector3f& own = cloud.normals[i];
+                const float length = own.norm();
+                if (std::isfinite(length) && length > 1e-6f) result.normals[i] = own / length;
+            }
+        }
     }
     result.cutStatistics.unlabeledBefore = static_cast<std::size_t>(
         std::count(result.frontLabels.begin(), result.frontLabels.end(), -1));
@@ -251,11 +270,7 @@ SegmentationResult segmentPointCloud(const PointCloud& cloud, const SeedSpec& se
                              ": must be between 0 and " + std::to_string(int(kMaxMeasureDilation)) +
                              " neighbourhood radii");
     }
-    if (options.workingPoints != 0 && options.workingPoints < kMinWorkingPoints) {
-        throw ParameterError("--working-points " + std::to_string(options.workingPoints) +
-                             ": must be 0 (every point) or at least " +
-                             std::to_string(kMinWorkingPoints));
-    }
+    validateWorkingPoints(options.workingPoints);
     if (seedSpec.empty()) throw ParameterError("no seeds given");
     if (options.workingPoints != 0 && cloud.size() > options.workingPoints) {
         return segmentWorkingSet(cloud, seedSpec, options, interrupter, observer);

@@ -8,7 +8,6 @@
 
 #include <algorithm>
 #include <string>
-#include <utility>
 
 namespace vdbseg {
 
@@ -42,17 +41,18 @@ std::vector<std::uint32_t> subsamplePoints(std::size_t pointCount, std::size_t t
         return subset;
     }
     // The target lowest ranks; (rank, index) pairs are distinct, so the
-    // choice is a strict order and does not depend on the sort.
-    std::vector<std::pair<std::uint64_t, std::uint32_t>> ranked(pointCount);
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, pointCount, 8192),
-                      [&](const tbb::blocked_range<std::size_t>& range) {
-        for (std::size_t i = range.begin(); i < range.end(); ++i) {
-            ranked[i] = {pointRank(i), static_cast<std::uint32_t>(i)};
-        }
-    });
-    std::nth_element(ranked.begin(), ranked.begin() + static_cast<std::ptrdiff_t>(target), ranked.end());
+    // choice is a strict order and does not depend on the algorithm. Ranks
+    // are recomputed in the comparisons rather than stored: 4 bytes a point
+    // instead of 16.
+    std::vector<std::uint32_t> order(pointCount);
+    for (std::size_t i = 0; i < pointCount; ++i) order[i] = static_cast<std::uint32_t>(i);
+    std::nth_element(order.begin(), order.begin() + static_cast<std::ptrdiff_t>(target), order.end(),
+                     [](std::uint32_t a, std::uint32_t b) {
+                         const std::uint64_t ra = pointRank(a), rb = pointRank(b);
+                         return ra != rb ? ra < rb : a < b;
+                     });
     subset.reserve(target + keep.size());
-    for (std::size_t i = 0; i < target; ++i) subset.push_back(ranked[i].second);
+    subset.assign(order.begin(), order.begin() + static_cast<std::ptrdiff_t>(target));
     subset.insert(subset.end(), keep.begin(), keep.end());
     std::sort(subset.begin(), subset.end());
     subset.erase(std::unique(subset.begin(), subset.end()), subset.end());

@@ -372,8 +372,9 @@ TEST(CommandSegment, WorkingPointsSegmentADenseCloudOnASubsetAndLabelEveryPoint)
     ASSERT_EQ(labelled.normals.size(), cube.cloud.size());
     const nlohmann::json json = readJson(report);
     EXPECT_EQ(json["points"], cube.cloud.size());
-    EXPECT_GE(json["working_points"].get<std::size_t>(), 2700u);
-    EXPECT_LE(json["working_points"].get<std::size_t>(), 3306u);
+    // The subset's 3000 and the seeds it did not hold already.
+    EXPECT_GE(json["working_points"].get<std::size_t>(), 3000u);
+    EXPECT_LE(json["working_points"].get<std::size_t>(), 3000u + truePartSeeds(cube.cloud).size());
     EXPECT_EQ(json["parameters"]["vdbseg_working_points"], "3000");
     EXPECT_GT(json["seconds"]["working_set"].get<double>(), 0.0);
     std::size_t sum = 0;

@@ -147,7 +147,7 @@ TEST(Segmentation, RefusesAnAbsurdMeasureDilation)
     }
 }
 
-TEST(Segmentation, DenseCloudsAreSegmentedOnAnEvenSubsetAndEveryPointLabeled)
+TEST(Segmentation, DenseCloudsAreSegmentedOnARandomSubsetAndEveryPointLabeled)
 {
     const PointCloud cloud = shapeOf("dumbbell", 40'000, 3);
     const std::vector<std::int32_t>& truth = cloud.intAttributes.at("label");
@@ -156,8 +156,9 @@ TEST(Segmentation, DenseCloudsAreSegmentedOnAnEvenSubsetAndEveryPointLabeled)
     options.workingPoints = 10'000;
     const SegmentationResult result = segmentPointCloud(cloud, seeds, options);
 
-    EXPECT_GE(result.workingPoints.size(), 9'000u);
-    EXPECT_LE(result.workingPoints.size(), 11'000u + seeds.explicitSeeds.size());
+    // The subset's 10,000 and the seeds it did not hold already.
+    EXPECT_GE(result.workingPoints.size(), 10'000u);
+    EXPECT_LE(result.workingPoints.size(), 10'000u + seeds.explicitSeeds.size());
     EXPECT_EQ(result.geometry.normals.normals.size(), result.workingPoints.size());
     ASSERT_EQ(result.labels.size(), cloud.size());
     ASSERT_EQ(result.frontLabels.size(), cloud.size());
@@ -192,6 +193,30 @@ TEST(Segmentation, DenseCloudsAreSegmentedOnAnEvenSubsetAndEveryPointLabeled)
     EXPECT_EQ(every.seconds.workingSet, 0.0);
 }
 
+TEST(Segmentation, PointsOutsideTheWorkingSetKeepTheirOwnNormals)
+{
+    ShapeOptions shapeOptions;
+    shapeOptions.pointCount = 8'000;
+    shapeOptions.withNormals = true;
+    PointCloud cloud = generateShape("cube", shapeOptions);
+    for (Eigen::Vector3f& normal : cloud.normals) normal *= 2.f; // usable, not unit
+    cloud.normals[5] = Eigen::Vector3f::Zero();                  // not usable
+    SegmentationOptions options;
+    options.workingPoints = 2'000;
+    const SegmentationResult result = segmentPointCloud(cloud, truePartSeeds(cloud), options);
+    ASSERT_EQ(result.normals.size(), cloud.size());
+    std::size_t outside = 0;
+    for (std::size_t i = 0; i < cloud.size(); ++i) {
+        if (std::binary_search(result.workingPoints.begin(), result.workingPoints.end(), i) || i == 5) {
+            continue;
+        }
+        ++outside;
+        EXPECT_LT((result.normals[i] - cloud.normals[i] / 2.f).norm(), 1e-5f) << i;
+    }
+    EXPECT_GT(outside, 5'000u);
+    EXPECT_NEAR(result.normals[5].norm(), 1.f, 1e-5f); // its nearest member's
+}
+
 TEST(Segmentation, AutomaticSeedsOnTheSubsetAreNamedInTheCloudsNumbering)
 {
     const PointCloud cloud = shapeOf("cube", 20'000);
@@ -213,7 +238,14 @@ TEST(Segmentation, RefusesAWorkingSetTooSmallToSegment)
     const PointCloud cloud = shapeOf("dumbbell", 2'000);
     SegmentationOptions options;
     options.workingPoints = kMinWorkingPoints - 1;
-    EXPECT_THROW(segmentPointCloud(cloud, truePartSeeds(cloud), options), ParameterError);
+    try {
+        segmentPointCloud(cloud, truePartSeeds(cloud), options);
+        ADD_FAILURE() << "a working set of " << options.workingPoints << " points was accepted";
+    } catch (const ParameterError& error) {
+        EXPECT_NE(std::string(error.what()).find("--working-points"), std::string::npos) << error.what();
+    }
+    options.workingPoints = kMinWorkingPoints; // the smallest accepted
+    EXPECT_NO_THROW(segmentPointCloud(cloud, truePartSeeds(cloud), options));
 }
 
 TEST(FeatureNormals, StepAtASharpEdgeWherePcaNormalsRamp)

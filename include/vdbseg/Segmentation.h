@@ -37,8 +37,8 @@ constexpr std::size_t kMinWorkingPoints = 1000;
 struct SegmentationOptions
 {
     /// Clouds of more points are segmented on a random subset of this many
-    /// (subsamplePoints(), Subsample.h; explicit seeds always in it), and
-    /// every other point takes the label of its nearest subset member.
+    /// (subsamplePoints(), Subsample.h), plus the explicit seeds not already
+    /// in it; every other point takes the label of its nearest subset member.
     /// Beyond this density the fronts and the cut gain little and cost in
     /// proportion (docs/segmentation.md, "Working set"). 0: every point;
     /// else at least kMinWorkingPoints.
@@ -95,7 +95,8 @@ struct SegmentationResult
     /// dimensionless (curvatures times curvatureScale).
     std::vector<float> speedCurvature;
     /// N unit normals, as estimated (geometry.normals) for the worked-on
-    /// points, the nearest one's for the others.
+    /// points; for the others their own where the cloud has usable ones,
+    /// else their nearest worked-on point's.
     std::vector<Eigen::Vector3f> normals;
     /// The W points the stages worked on (SegmentationOptions::workingPoints),
     /// as ascending indices into the cloud; empty when W = N.
@@ -118,6 +119,11 @@ struct SegmentationResult
     BoundaryCutStatistics cutStatistics;
     StageSeconds seconds;
 };
+
+/// @brief Checks SegmentationOptions::workingPoints: 0 or at least
+///        kMinWorkingPoints.
+/// @throw ParameterError naming --working-points otherwise
+void validateWorkingPoints(std::size_t workingPoints);
 
 /// @brief The length scale R that makes curvature measures dimensionless:
 ///        the adaptive neighbourhood radius of @a geometry, or for fixed-k

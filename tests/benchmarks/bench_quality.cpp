@@ -161,7 +161,7 @@ int main(int argc, char** argv)
     app.add_option("--voxel-factor", args.voxelFactor, "Voxel size in mean point spacings")
         ->check(CLI::PositiveNumber);
     app.add_option("--working-points", args.workingPoints,
-                   "Segment clouds of more points on an even subset of this many (0: every point)");
+                   "Segment clouds of more points on a random subset of this many (0: every point)");
     app.add_option("--cut-neighbors", args.cutNeighbors, "Nearest neighbours in the cut's graph (0: all)");
     app.add_option("--json", args.json, "Also append one JSON line per run to this file");
     if (const std::optional<int> exitCode = parseArguments(app, argc, argv)) return *exitCode;

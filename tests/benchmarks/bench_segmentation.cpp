@@ -23,6 +23,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <optional>
 #include <set>
 #include <string>
@@ -156,7 +157,15 @@ std::vector<Case> makeCases(const Arguments& args, const fs::path& scratch)
         const PointCloud shape = generateShape(args.shape, options);
         Case c;
         c.name = args.shape + " " + std::to_string(n / 1000) + "k";
-        if (args.workingPoints == 0 && n > SegmentationOptions{}.workingPoints) c.name += ", every point";
+        // A run on another working set than the default's is another case.
+        const std::size_t defaultWorking = SegmentationOptions{}.workingPoints;
+        const std::size_t working = args.workingPoints == 0 ? std::numeric_limits<std::size_t>::max()
+                                                            : args.workingPoints;
+        if (working != defaultWorking && n > std::min(working, defaultWorking)) {
+            c.name += args.workingPoints == 0
+                          ? ", every point"
+                          : ", " + std::to_string(args.workingPoints / 1000) + "k working points";
+        }
         c.kind = "generated";
         c.seedMode = "truth";
         c.file = scratch / (args.shape + "_" + std::to_string(n) + ".ply");
@@ -201,7 +210,7 @@ int main(int argc, char** argv)
     app.add_option("--voxel-size", args.voxelSize.voxelSize, "Voxel size of every case, world units")
         ->check(CLI::PositiveNumber);
     app.add_option("--working-points", args.workingPoints,
-                   "Segment clouds of more points on an even subset of this many (0: every point)");
+                   "Segment clouds of more points on a random subset of this many (0: every point)");
     app.add_option("--voxel-factor", args.voxelSize.spacingFactor,
                    "Voxel size in mean point spacings (when --voxel-size is not given)")
         ->check(CLI::PositiveNumber);

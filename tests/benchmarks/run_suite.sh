@@ -81,8 +81,9 @@ done
 # workingPoints, read from the CLI's help) again on every point: what the
 # subset costs and saves.
 working_default=$("$CLI" segment --help | sed -n 's/.*--working-points N:[^=]*=\([0-9]*\).*/\1/p')
+[ -n "$working_default" ] || { echo "run_suite.sh: no --working-points default in the CLI's help" >&2; exit 1; }
 for size in "${small_sizes[@]}"; do
-  if [ "$size" -gt "${working_default:-0}" ]; then
+  if [ "$size" -gt "$working_default" ]; then
     run "$BENCH/bench_segmentation" --sizes "$size" --threads "${BENCH_THREADS##*,}" --shape "$BENCH_SHAPE" \
       --scan none --working-points 0 --json "$BENCH_OUT/segmentation.jsonl" | tee -a "$BENCH_OUT/segmentation.md"
   fi

@@ -53,6 +53,7 @@ SegmentationOptions SegmentationArguments::resolve() const
     }
     validateSpeedLaw(law);
     if (!maxMemory.empty()) resolved.maxMemoryBytes = parseByteCount(maxMemory);
+    validateWorkingPoints(resolved.workingPoints);
     if (isolatedZones == "new") resolved.cut.isolatedZones = IsolatedZonePolicy::NewSegment;
     else if (isolatedZones == "nearest") resolved.cut.isolatedZones = IsolatedZonePolicy::NearestSegment;
     else resolved.cut.isolatedZones = IsolatedZonePolicy::KeepUnlabeled;
@@ -154,9 +155,10 @@ void addSegmentationOptions(CLI::App& command, SegmentationArguments& args)
         ->check(CLI::Range(0.f, kMaxMeasureDilation))
         ->capture_default_str();
     command.add_option("--working-points", o.workingPoints,
-                       "Clouds of more points are segmented on an even subset of about N "
-                       "points (explicit seeds kept in it) and every point takes the label of "
-                       "its nearest subset point; 0: work on every point")
+                       "Clouds of more points are segmented on a random subset of N points "
+                       "(plus the explicit seeds) and every point takes the label of its "
+                       "nearest subset point; 0 (every point) or at least " +
+                           std::to_string(kMinWorkingPoints))
         ->check(CLI::Range(std::size_t{0}, std::size_t{4'000'000'000}))
         ->type_name("N")
         ->capture_default_str();
