@@ -5,6 +5,8 @@
 #include <vdbseg/NeighborIndex.h>
 #include <vdbseg/Subsample.h>
 
+#include "GeometryKernels.h"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -237,14 +239,19 @@ SegmentationResult segmentWorkingSet(const PointCloud& cloud, const SeedSpec& se
         result.labels = expand(result.labels, nearest);
         result.frontLabels = expand(result.frontLabels, nearest);
         result.speedCurvature = expand(result.speedCurvature, nearest);
-        result.normals = expand(result.geometry.normals.normals, nearest);
-        // A point's own normal, where the cloud has a usable one, rather than
-        // its nearest member's.
-        if (cloud.hasNormals()) {
-            for (std::size_t i = 0; i < cloud.size(); ++i) {
-                const Eigen::Vector3f& own = cloud.normals[i];
-                const float length = own.norm();
-                if (std::isfinite(length) && length > 1e-6f) result.normals[i] = own / length;
+        // A point's own normal where the normal stage would have kept it
+        // (NormalOptions::keepInputNormals), turned like its nearest member's
+        // when that stage turns normals outward; else the member's.
+        const NormalOptions& normalOptions = options.geometry.normals;
+        const bool ownNormals = cloud.hasNormals() && normalOptions.keepInputNormals;
+        result.normals.resize(cloud.size());
+        for (std::size_t i = 0; i < cloud.size(); ++i) {
+            const Eigen::Vector3f& member = result.geometry.normals.normals[nearest[i]];
+            Eigen::Vector3f own;
+            if (ownNormals && detail::usableNormal(cloud.normals[i], own)) {
+                result.normals[i] = normalOptions.outward && own.dot(member) < 0.f ? -own : own;
+            } else {
+                result.normals[i] = member;
             }
         }
     }

@@ -8,6 +8,7 @@
 #include <vdbseg/Segmentation.h>
 #include <vdbseg/SegmentationMetrics.h>
 #include <vdbseg/Shapes.h>
+#include <vdbseg/Subsample.h>
 
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
@@ -199,22 +200,42 @@ TEST(Segmentation, PointsOutsideTheWorkingSetKeepTheirOwnNormals)
     shapeOptions.pointCount = 8'000;
     shapeOptions.withNormals = true;
     PointCloud cloud = generateShape("cube", shapeOptions);
+    const std::vector<Eigen::Vector3f> outward = cloud.normals;
     for (Eigen::Vector3f& normal : cloud.normals) normal *= 2.f; // usable, not unit
-    cloud.normals[5] = Eigen::Vector3f::Zero();                  // not usable
+    const std::size_t unusable = 5, inward = 7;
+    cloud.normals[unusable] = Eigen::Vector3f::Zero();
+    cloud.normals[inward] = -cloud.normals[inward];
     SegmentationOptions options;
     options.workingPoints = 2'000;
     const SegmentationResult result = segmentPointCloud(cloud, truePartSeeds(cloud), options);
     ASSERT_EQ(result.normals.size(), cloud.size());
+    const auto outsideSubset = [&result](std::size_t i) {
+        return !std::binary_search(result.workingPoints.begin(), result.workingPoints.end(), i);
+    };
+    ASSERT_TRUE(outsideSubset(unusable) && outsideSubset(inward));
+    const std::vector<std::uint32_t> nearest = nearestSubsetMember(cloud.positions, result.workingPoints);
     std::size_t outside = 0;
     for (std::size_t i = 0; i < cloud.size(); ++i) {
-        if (std::binary_search(result.workingPoints.begin(), result.workingPoints.end(), i) || i == 5) {
-            continue;
-        }
+        if (!outsideSubset(i)) continue;
         ++outside;
-        EXPECT_LT((result.normals[i] - cloud.normals[i] / 2.f).norm(), 1e-5f) << i;
+        if (i == unusable) {
+            EXPECT_EQ(result.normals[i], result.geometry.normals.normals[nearest[i]]);
+        } else {
+            // Its own, turned outward like the normal stage turns them.
+            EXPECT_LT((result.normals[i] - outward[i]).norm(), 1e-5f) << i;
+        }
     }
     EXPECT_GT(outside, 5'000u);
-    EXPECT_NEAR(result.normals[5].norm(), 1.f, 1e-5f); // its nearest member's
+
+    // Where the normal stage does not keep input normals, neither does this.
+    options.geometry.normals.keepInputNormals = false;
+    const SegmentationResult estimated = segmentPointCloud(cloud, truePartSeeds(cloud), options);
+    ASSERT_EQ(estimated.workingPoints, result.workingPoints);
+    for (std::size_t i = 0; i < cloud.size(); ++i) {
+        if (outsideSubset(i)) {
+            ASSERT_EQ(estimated.normals[i], estimated.geometry.normals.normals[nearest[i]]) << i;
+        }
+    }
 }
 
 TEST(Segmentation, AutomaticSeedsOnTheSubsetAreNamedInTheCloudsNumbering)

@@ -95,12 +95,19 @@ struct SegmentationResult
     /// dimensionless (curvatures times curvatureScale).
     std::vector<float> speedCurvature;
     /// N unit normals, as estimated (geometry.normals) for the worked-on
-    /// points; for the others their own where the cloud has usable ones,
-    /// else their nearest worked-on point's.
+    /// points; for the others their own where the normal stage keeps input
+    /// normals (turned like their nearest worked-on point's when it turns
+    /// normals outward), else their nearest worked-on point's.
     std::vector<Eigen::Vector3f> normals;
     /// The W points the stages worked on (SegmentationOptions::workingPoints),
     /// as ascending indices into the cloud; empty when W = N.
     std::vector<std::uint32_t> workingPoints;
+
+    /// @brief W: the number of points the stages worked on.
+    std::size_t workingPointCount() const
+    {
+        return workingPoints.empty() ? labels.size() : workingPoints.size();
+    }
     float curvatureScale = 0.f;   ///< R of the measure, world units (curvatureScale())
     /// Normals, curvatures and neighbour graph of the W worked-on points, in
     /// the order of workingPoints (of the cloud when that is empty).

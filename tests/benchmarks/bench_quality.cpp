@@ -108,8 +108,7 @@ void run(const Arguments& args)
                             {"stop_speed", args.stopSpeed},
                             {"feature_normals_for_cut", args.featureNormalsForCut},
                             {"voxel_factor", args.voxelFactor}, {"voxel_size", result.voxelSize},
-                            {"working_points", result.workingPoints.empty() ? shape.size()
-                                                                            : result.workingPoints.size()},
+                            {"working_points", result.workingPointCount()},
                             {"shell_voxels", result.shellVoxels},
                             {"evolution_seconds", result.seconds.evolution},
                             {"cut_neighbors", args.cutNeighbors},

@@ -23,7 +23,6 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <limits>
 #include <optional>
 #include <set>
 #include <string>
@@ -104,8 +103,7 @@ void runCase(const Case& c, int threads, const Arguments& args, const fs::path& 
         const double geometryRest = s.geometry - geometry.total();
         const double other = total - read - s.total() - write;
         const double updates = static_cast<double>(result.frontStatistics.advectedVoxels);
-        const std::size_t workingPoints =
-            result.workingPoints.empty() ? cloud.size() : result.workingPoints.size();
+        const std::size_t workingPoints = result.workingPointCount();
         const double unlabeled = double(result.cutStatistics.unlabeledBefore) / double(cloud.size());
         const std::size_t segments =
             std::set<std::int32_t>(result.labels.begin(), result.labels.end()).size() -
@@ -158,10 +156,7 @@ std::vector<Case> makeCases(const Arguments& args, const fs::path& scratch)
         Case c;
         c.name = args.shape + " " + std::to_string(n / 1000) + "k";
         // A run on another working set than the default's is another case.
-        const std::size_t defaultWorking = SegmentationOptions{}.workingPoints;
-        const std::size_t working = args.workingPoints == 0 ? std::numeric_limits<std::size_t>::max()
-                                                            : args.workingPoints;
-        if (working != defaultWorking && n > std::min(working, defaultWorking)) {
+        if (args.workingPoints != SegmentationOptions{}.workingPoints) {
             c.name += args.workingPoints == 0
                           ? ", every point"
                           : ", " + std::to_string(args.workingPoints / 1000) + "k working points";

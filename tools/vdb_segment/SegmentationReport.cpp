@@ -46,8 +46,7 @@ nlohmann::ordered_json segmentationReport(const std::filesystem::path& input,
     nlohmann::ordered_json report;
     report["input"] = input.string();
     report["points"] = result.labels.size();
-    report["working_points"] =
-        result.workingPoints.empty() ? result.labels.size() : result.workingPoints.size();
+    report["working_points"] = result.workingPointCount();
     report["voxel_size"] = result.voxelSize;
     report["shell_voxels"] = result.shellVoxels;
     report["curvature_scale"] = result.curvatureScale;
