@@ -65,6 +65,29 @@ std::string joined(const std::vector<std::uint32_t>& indices)
     return text;
 }
 
+/// `segment` of a generated cube with one seed per true part, writing
+/// parts.ply and the report parts.json into the test's folder.
+struct CubeRun
+{
+    Shape cube;
+    std::vector<std::uint32_t> seeds;
+    fs::path ply, report;
+    test::ProcessResult run;
+};
+
+CubeRun segmentCube(const test::TempDir& dir, std::size_t points,
+                    const std::vector<std::string>& options)
+{
+    CubeRun c{writeShape(dir, "cube", points), {}, dir.file("parts.ply"), dir.file("parts.json"), {}};
+    c.seeds = truePartSeeds(c.cube.cloud);
+    std::vector<std::string> args{"segment",   c.cube.path.string(), "-o",    c.ply.string(),
+                                  "--seeds",   joined(c.seeds),      "--report", c.report.string(),
+                                  "--quiet"};
+    args.insert(args.end(), options.begin(), options.end());
+    c.run = runCli(args);
+    return c;
+}
+
 nlohmann::json readJson(const fs::path& path)
 {
     return nlohmann::json::parse(test::readFileBytes(path));
@@ -358,12 +381,7 @@ TEST(CommandSegment, ReportIsConsistentWithThePly)
 TEST(CommandSegment, WorkingPointsSegmentADenseCloudOnASubsetAndLabelEveryPoint)
 {
     const test::TempDir dir;
-    const Shape cube = writeShape(dir, "cube", 12000);
-    const auto output = dir.file("parts.ply");
-    const auto report = dir.file("parts.json");
-    const auto run = runCli({"segment", cube.path.string(), "-o", output.string(), "--seeds",
-                             joined(truePartSeeds(cube.cloud)), "--working-points", "3000",
-                             "--report", report.string(), "--quiet"});
+    const auto [cube, seeds, output, report, run] = segmentCube(dir, 12000, {"--working-points", "3000"});
     ASSERT_EQ(run.exitCode, 0) << run.err;
     const PointCloud labelled = readPointCloud(output);
     ASSERT_EQ(labelled.size(), cube.cloud.size());
@@ -374,11 +392,10 @@ TEST(CommandSegment, WorkingPointsSegmentADenseCloudOnASubsetAndLabelEveryPoint)
     EXPECT_EQ(json["points"], cube.cloud.size());
     // The subset's 3000 and the seeds it did not hold already.
     EXPECT_GE(json["working_points"].get<std::size_t>(), 3000u);
-    EXPECT_LE(json["working_points"].get<std::size_t>(), 3000u + truePartSeeds(cube.cloud).size());
+    EXPECT_LE(json["working_points"].get<std::size_t>(), 3000u + seeds.size());
     EXPECT_EQ(json["parameters"]["vdbseg_working_points"], "3000");
     EXPECT_GT(json["seconds"]["working_set"].get<double>(), 0.0);
     std::size_t sum = 0;
-    const std::vector<std::uint32_t> seeds = truePartSeeds(cube.cloud);
     ASSERT_EQ(json["segments"].size(), seeds.size());
     for (std::size_t k = 0; k < seeds.size(); ++k) {
         const nlohmann::json& segment = json["segments"][k];
@@ -395,12 +412,7 @@ TEST(CommandSegment, WorkingPointsSegmentADenseCloudOnASubsetAndLabelEveryPoint)
 TEST(CommandSegment, KeepUnlabeledLeavesWhatTheFrontsMissed)
 {
     const test::TempDir dir;
-    const Shape cube = writeShape(dir, "cube", 8000);
-    const auto output = dir.file("parts.ply");
-    const auto report = dir.file("parts.json");
-    const auto run = runCli({"segment", cube.path.string(), "-o", output.string(), "--seeds",
-                             joined(truePartSeeds(cube.cloud)), "--keep-unlabeled", "--report",
-                             report.string(), "--quiet"});
+    const auto [cube, seeds, output, report, run] = segmentCube(dir, 8000, {"--keep-unlabeled"});
     ASSERT_EQ(run.exitCode, 0) << run.err;
     const std::vector<std::int32_t> labels = readPointCloud(output).intAttributes.at("label");
     const nlohmann::json json = readJson(report);
@@ -418,15 +430,10 @@ TEST(CommandSegment, KeepUnlabeledLeavesWhatTheFrontsMissed)
 TEST(CommandSegment, VdbHoldsTheNamedGridsWithTheirMetadata)
 {
     const test::TempDir dir;
-    const Shape cube = writeShape(dir, "cube", 8000);
-    const std::vector<std::uint32_t> seeds = truePartSeeds(cube.cloud);
-    const auto output = dir.file("parts.ply");
     const auto vdb = dir.file("parts.vdb");
-    const auto report = dir.file("parts.json");
     constexpr int kInterval = 50;
-    const auto run = runCli({"segment", cube.path.string(), "-o", output.string(), "--seeds", joined(seeds),
-                             "--vdb", vdb.string(), "--snapshots", std::to_string(kInterval),
-                             "--report", report.string(), "--quiet"});
+    const auto [cube, seeds, output, report, run] =
+        segmentCube(dir, 8000, {"--vdb", vdb.string(), "--snapshots", std::to_string(kInterval)});
     ASSERT_EQ(run.exitCode, 0) << run.err;
     const std::vector<std::int32_t> labels = readPointCloud(output).intAttributes.at("label");
     const std::vector<float> curvature = readPointCloud(output).floatAttributes.at("curvature");
@@ -525,13 +532,8 @@ TEST(CommandSegment, VdbHoldsTheNamedGridsWithTheirMetadata)
 TEST(CommandSegment, FrontMeshesSurroundTheirSeeds)
 {
     const test::TempDir dir;
-    const Shape cube = writeShape(dir, "cube", 8000);
-    const std::vector<std::uint32_t> seeds = truePartSeeds(cube.cloud);
     const auto meshes = dir.file("fronts");
-    const auto report = dir.file("parts.json");
-    const auto run = runCli({"segment", cube.path.string(), "-o", dir.file("parts.ply").string(), "--seeds",
-                             joined(seeds), "--fronts-mesh", meshes.string(), "--report",
-                             report.string(), "--quiet"});
+    const auto [cube, seeds, output, report, run] = segmentCube(dir, 8000, {"--fronts-mesh", meshes.string()});
     ASSERT_EQ(run.exitCode, 0) << run.err;
     const auto voxelSize = readJson(report)["voxel_size"].get<float>();
 
