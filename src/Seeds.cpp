@@ -10,6 +10,8 @@
 #include <fstream>
 #include <limits>
 #include <map>
+#include <queue>
+#include <set>
 #include <string_view>
 #include <utility>
 
@@ -470,6 +472,57 @@ std::vector<std::uint32_t> seedPoints(const std::vector<Seed>& seeds)
     points.reserve(seeds.size());
     for (const Seed& seed : seeds) points.push_back(seed.point);
     return points;
+}
+
+std::vector<std::uint32_t> frontStartPoints(const std::vector<Seed>& seeds,
+                                            const NeighborGraph& neighbors,
+                                            const std::vector<float>& speed, float minSpeed,
+                                            float reach)
+{
+    const std::size_t n = neighbors.size();
+    if (speed.size() != n) {
+        throw ParameterError("front starts: " + std::to_string(speed.size()) + " speeds for " +
+                             std::to_string(n) + " points");
+    }
+    std::set<std::uint32_t> taken;
+    for (const Seed& seed : seeds) {
+        if (seed.point >= n) {
+            throw ParameterError("front starts: seed point " + std::to_string(seed.point) +
+                                 " is out of range");
+        }
+        taken.insert(seed.point);
+    }
+    std::vector<std::uint32_t> starts;
+    starts.reserve(seeds.size());
+    using Entry = std::pair<float, std::uint32_t>; // path length, point: ties by index
+    for (const Seed& seed : seeds) {
+        std::uint32_t start = seed.point;
+        if (speed[seed.point] < minSpeed && reach > 0.f) {
+            // Dijkstra from the seed, bounded by reach; only the few points
+            // within reach are ever stored.
+            std::map<std::uint32_t, float> settled;
+            std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> queue;
+            queue.push({0.f, seed.point});
+            while (!queue.empty()) {
+                const auto [length, point] = queue.top();
+                queue.pop();
+                if (!settled.emplace(point, length).second) continue;
+                if (speed[point] >= minSpeed && taken.count(point) == 0) {
+                    start = point;
+                    break;
+                }
+                for (std::size_t e = neighbors.offsets[point]; e < neighbors.offsets[point + 1]; ++e) {
+                    const float next = length + neighbors.distances[e];
+                    if (next <= reach && settled.count(neighbors.indices[e]) == 0) {
+                        queue.push({next, neighbors.indices[e]});
+                    }
+                }
+            }
+        }
+        taken.insert(start);
+        starts.push_back(start);
+    }
+    return starts;
 }
 
 std::vector<SeedRequest> seedsFromLabels(const std::vector<Eigen::Vector3f>& positions,

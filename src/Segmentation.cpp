@@ -54,6 +54,29 @@ float curvatureScale(const SurfaceGeometry& geometry, const GeometryOptions& opt
 
 namespace {
 
+/// Starts of the fronts of @a result's seeds, once its measure and curvature
+/// field are known.
+std::vector<std::uint32_t> startsOfFronts(const SegmentationResult& result,
+                                          const SegmentationOptions& options)
+{
+    const SpeedLaw& law = options.fronts.law;
+    if (options.seedStartReach <= 0.f || law.normalization == SpeedNormalization::Band) {
+        return seedPoints(result.seeds);
+    }
+    // The same m and M as the fronts (FrontPropagator's constructor).
+    const auto [m, M] = law.normalization == SpeedNormalization::Global
+                            ? fieldQuantiles(*result.curvatureField, law.lowPercentile,
+                                             law.highPercentile)
+                            : std::make_pair(law.lowValue, law.highValue);
+    std::vector<float> speed(result.speedCurvature.size());
+    for (std::size_t i = 0; i < speed.size(); ++i) {
+        speed[i] = normalizedSpeed(result.speedCurvature[i], m, M, law);
+    }
+    constexpr float kStartSpeed = 0.5f;
+    return frontStartPoints(result.seeds, result.geometry.neighbors, speed, kStartSpeed,
+                            options.seedStartReach * result.curvatureScale);
+}
+
 /// The pipeline on every point of @a cloud (validated by the caller).
 SegmentationResult segmentEveryPoint(const PointCloud& cloud, const SeedSpec& seedSpec,
                                      const SegmentationOptions& options,
@@ -132,7 +155,8 @@ SegmentationResult segmentEveryPoint(const PointCloud& cloud, const SeedSpec& se
     {
         StageTimer timer(result.seconds.evolution);
         FrontPropagator engine(shell, result.curvatureField, options.fronts, interrupter);
-        for (const Seed& seed : result.seeds) engine.addSeed(positions[seed.point]);
+        result.frontStarts = startsOfFronts(result, options);
+        for (std::uint32_t start : result.frontStarts) engine.addSeed(positions[start]);
         {
             ScopedOperation operation(interrupter, "front propagation");
             while (engine.step()) {
@@ -225,6 +249,7 @@ SegmentationResult segmentWorkingSet(const PointCloud& cloud, const SeedSpec& se
 
     SegmentationResult result =
         segmentEveryPoint(working, workingSeeds, options, interrupter, observer);
+    for (std::uint32_t& start : result.frontStarts) start = subset[start];
     for (std::size_t k = 0; k < result.seeds.size(); ++k) {
         if (k < explicitSeeds.size()) {
             result.seeds[k] = explicitSeeds[k];
@@ -278,6 +303,11 @@ SegmentationResult segmentPointCloud(const PointCloud& cloud, const SeedSpec& se
                              " neighbourhood radii");
     }
     validateWorkingPoints(options.workingPoints);
+    if (!(options.seedStartReach >= 0.f && options.seedStartReach <= kMaxMeasureDilation + 2.f)) {
+        throw ParameterError("--seed-start-reach " + std::to_string(options.seedStartReach) +
+                             ": must be between 0 and " + std::to_string(int(kMaxMeasureDilation) + 2) +
+                             " neighbourhood radii");
+    }
     if (seedSpec.empty()) throw ParameterError("no seeds given");
     if (options.workingPoints != 0 && cloud.size() > options.workingPoints) {
         return segmentWorkingSet(cloud, seedSpec, options, interrupter, observer);

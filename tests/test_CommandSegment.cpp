@@ -349,6 +349,13 @@ TEST(CommandSegment, ReportIsConsistentWithThePly)
         for (int axis = 0; axis < 3; ++axis) {
             EXPECT_FLOAT_EQ(seed["position"][axis].get<float>(), cube.cloud.positions[index][axis]) << k;
         }
+        // Automatic seeds sit on flats: their fronts start at them.
+        const nlohmann::json& start = segment["front_start"];
+        EXPECT_EQ(start["index"].get<std::size_t>(), index) << k;
+        EXPECT_EQ(start["distance"].get<double>(), 0.0) << k;
+        for (int axis = 0; axis < 3; ++axis) {
+            EXPECT_FLOAT_EQ(start["position"][axis].get<float>(), cube.cloud.positions[index][axis]) << k;
+        }
         EXPECT_GT(segment["steps"].get<int>(), 0) << k;
         EXPECT_LE(segment["steps"].get<int>(), totalSteps) << k;
         const std::string reason = segment["stop_reason"];
@@ -373,7 +380,8 @@ TEST(CommandSegment, ReportIsConsistentWithThePly)
                              "vdbseg_crease_convex_offset", "vdbseg_measure_dilation",
                              "vdbseg_shell_thickness", "vdbseg_band_half_width", "vdbseg_seed_radius",
                              "vdbseg_reinit_iterations", "vdbseg_stop_speed", "vdbseg_stop_window",
-                             "vdbseg_max_steps", "vdbseg_isolated_zones", "vdbseg_working_points"}) {
+                             "vdbseg_max_steps", "vdbseg_isolated_zones", "vdbseg_working_points",
+                             "vdbseg_seed_start_reach"}) {
         EXPECT_TRUE(parameters.contains(name)) << name;
     }
 }
@@ -704,6 +712,8 @@ TEST(CommandSegment, AbsurdParametersAreUsageErrors)
         {with({"--working-points", "10"}), 2, "--working-points"},
         {with({"--working-points", "-5"}), 2, "--working-points"},
         {with({"--working-points", "lots"}), 2, "--working-points"},
+        {with({"--seed-start-reach", "-1"}), 2, "--seed-start-reach"},
+        {with({"--seed-start-reach", "100"}), 2, "--seed-start-reach"},
         {with({"--max-memory", "1K"}), 2, "--max-memory"},
         {with({"--max-memory", "-5"}), 2, "--max-memory"},
         {with({"--max-memory", "4Q"}), 2, "--max-memory"},
@@ -802,7 +812,7 @@ TEST(CommandSegment, HelpDescribesEveryOption)
          {"--output", "--seeds", "--seed-points", "--seeds-file", "--auto-seeds", "--vdb", "--snapshots",
           "--fronts-mesh", "--report", "--keep-unlabeled", "--voxel-size", "--max-memory", "--threads",
           "--quiet", "--ascii", "--format", "--skip-non-finite", "--speed-curvature", "--crease-offsets",
-          "--working-points"}) {
+          "--working-points", "--seed-start-reach"}) {
         EXPECT_NE(run.out.find(option), std::string::npos) << option;
     }
 }

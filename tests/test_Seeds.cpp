@@ -398,4 +398,84 @@ TEST(SeedSelection, ExplicitThenAutomatic)
         {"no seeds", "--auto-seeds"});
 }
 
+/// A path of @a n points one unit apart (each linked to the one before and
+/// after) whose speed dips to 0 at point @a centre: a crease zone of
+/// half-width @a halfWidth points across a line.
+struct CreaseLine
+{
+    vdbseg::NeighborGraph graph;
+    std::vector<float> speed;
+};
+
+CreaseLine makeCreaseLine(std::uint32_t n, std::uint32_t centre, std::uint32_t halfWidth)
+{
+    CreaseLine line;
+    line.graph.offsets.push_back(0);
+    for (std::uint32_t i = 0; i < n; ++i) {
+        if (i > 0) {
+            line.graph.indices.push_back(i - 1);
+            line.graph.distances.push_back(1.f);
+        }
+        if (i + 1 < n) {
+            line.graph.indices.push_back(i + 1);
+            line.graph.distances.push_back(1.f);
+        }
+        line.graph.offsets.push_back(line.graph.indices.size());
+        const float offset = std::fabs(float(i) - float(centre)) / float(halfWidth);
+        line.speed.push_back(std::min(1.f, offset));
+    }
+    return line;
+}
+
+std::vector<vdbseg::Seed> seedsAt(const std::vector<std::uint32_t>& points)
+{
+    std::vector<vdbseg::Seed> seeds;
+    for (std::uint32_t point : points) seeds.push_back({point, "test", 0.f});
+    return seeds;
+}
+
+TEST(FrontStarts, ASeedInACreaseZoneStartsOnItsOwnSide)
+{
+    // Speed 0 at 50, 0.5 at 45 and 55, 1 beyond 40 and 60.
+    const CreaseLine line = makeCreaseLine(100, 50, 10);
+    const std::vector<std::uint32_t> starts =
+        vdbseg::frontStartPoints(seedsAt({48, 53, 20, 80}), line.graph, line.speed, 0.5f, 30.f);
+    EXPECT_EQ(starts, (std::vector<std::uint32_t>{45, 55, 20, 80}));
+}
+
+TEST(FrontStarts, NoFastPointWithinReachKeepsTheSeed)
+{
+    const CreaseLine line = makeCreaseLine(100, 50, 10);
+    EXPECT_EQ(vdbseg::frontStartPoints(seedsAt({49}), line.graph, line.speed, 0.5f, 3.f),
+              (std::vector<std::uint32_t>{49}));
+    EXPECT_EQ(vdbseg::frontStartPoints(seedsAt({49}), line.graph, line.speed, 0.5f, 4.f),
+              (std::vector<std::uint32_t>{45}));
+    EXPECT_EQ(vdbseg::frontStartPoints(seedsAt({49}), line.graph, line.speed, 0.5f, 0.f),
+              (std::vector<std::uint32_t>{49}));
+    // A seed at the very centre is as far from both sides: the lower index wins.
+    EXPECT_EQ(vdbseg::frontStartPoints(seedsAt({50}), line.graph, line.speed, 0.5f, 30.f),
+              (std::vector<std::uint32_t>{45}));
+}
+
+TEST(FrontStarts, TwoFrontsNeverShareAStart)
+{
+    const CreaseLine line = makeCreaseLine(100, 50, 10);
+    // 47 and 48 both find 45 first; the second seed takes the next fast point
+    // on its side, and none lands on a seed's own point (44).
+    const std::vector<std::uint32_t> starts =
+        vdbseg::frontStartPoints(seedsAt({47, 48, 44}), line.graph, line.speed, 0.5f, 30.f);
+    EXPECT_EQ(starts, (std::vector<std::uint32_t>{45, 43, 44}));
+}
+
+TEST(FrontStarts, Errors)
+{
+    const CreaseLine line = makeCreaseLine(10, 5, 2);
+    expectError<vdbseg::ParameterError>(
+        [&] { vdbseg::frontStartPoints(seedsAt({1}), line.graph, {1.f, 1.f}, 0.5f, 3.f); },
+        {"2 speeds for 10 points"});
+    expectError<vdbseg::ParameterError>(
+        [&] { vdbseg::frontStartPoints(seedsAt({10}), line.graph, line.speed, 0.5f, 3.f); },
+        {"seed point 10"});
+}
+
 } // namespace

@@ -17,6 +17,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <limits>
 #include <string>
 
 namespace {
@@ -137,14 +138,79 @@ TEST(Segmentation, CoarseVoxelsMeasureCurvatureAtTheGridsScale)
     EXPECT_LE(compareRegions(truth, result.labels).randIndexError, 0.02);
 }
 
-TEST(Segmentation, RefusesAnAbsurdMeasureDilation)
+TEST(Segmentation, ASeedOnACreaseStartsItsFrontOnItsOwnFace)
+{
+    // Face 0's seed 2 mean spacings from an edge of the cube, deep in the
+    // edge's dilated crease zone: a front started there stalls at once.
+    const PointCloud cloud = shapeOf("cube", 20'000, 3);
+    const std::vector<std::int32_t>& truth = cloud.intAttributes.at("label");
+    SeedSpec seeds = truePartSeeds(cloud);
+    const NeighborIndex all(cloud.positions);
+    double spacing = 0.0;
+    std::vector<std::uint32_t> found;
+    std::vector<float> distances2;
+    for (const Eigen::Vector3f& p : cloud.positions) {
+        all.knn(p, 2, found, distances2);
+        spacing += std::sqrt(distances2[1]) / double(cloud.size());
+    }
+    std::vector<Eigen::Vector3f> otherFaces;
+    for (std::size_t i = 0; i < cloud.size(); ++i) {
+        if (truth[i] != 0) otherFaces.push_back(cloud.positions[i]);
+    }
+    const NeighborIndex others(otherFaces);
+    std::uint32_t nearEdge = 0;
+    float best = std::numeric_limits<float>::max();
+    for (std::size_t i = 0; i < cloud.size(); ++i) {
+        if (truth[i] != 0) continue;
+        const float clearance = (otherFaces[others.nearest(cloud.positions[i])] - cloud.positions[i]).norm();
+        if (clearance >= 2.0 * spacing && clearance < best) {
+            best = clearance;
+            nearEdge = static_cast<std::uint32_t>(i);
+        }
+    }
+    seeds.explicitSeeds[0].kind = SeedRequest::Kind::Index;
+    seeds.explicitSeeds[0].index = nearEdge;
+
+    const auto reachedShare = [&](const SegmentationResult& result) {
+        std::size_t face = 0, reached = 0;
+        for (std::size_t i = 0; i < cloud.size(); ++i) {
+            face += truth[i] == 0;
+            reached += truth[i] == 0 && result.frontLabels[i] == 0;
+        }
+        return double(reached) / double(face);
+    };
+    SegmentationOptions fixedStarts;
+    fixedStarts.seedStartReach = 0.f;
+    const SegmentationResult stalled = segmentPointCloud(cloud, seeds, fixedStarts);
+    EXPECT_EQ(stalled.frontStarts[0], nearEdge);
+    EXPECT_LT(reachedShare(stalled), 0.05);
+
+    const SegmentationResult moved = segmentPointCloud(cloud, seeds, SegmentationOptions{});
+    ASSERT_EQ(moved.frontStarts.size(), moved.seeds.size());
+    EXPECT_EQ(moved.seeds[0].point, nearEdge);
+    EXPECT_NE(moved.frontStarts[0], nearEdge);
+    EXPECT_EQ(truth[moved.frontStarts[0]], 0);
+    EXPECT_LE((cloud.positions[moved.frontStarts[0]] - cloud.positions[nearEdge]).norm(),
+              SegmentationOptions{}.seedStartReach * moved.curvatureScale);
+    for (std::size_t k = 1; k < moved.seeds.size(); ++k) {
+        EXPECT_EQ(moved.frontStarts[k], moved.seeds[k].point) << "seed " << k << " is on a flat";
+    }
+    std::printf("face 0 reached by its front: %.3f from the seed, %.3f from its start\n",
+                reachedShare(stalled), reachedShare(moved));
+    EXPECT_GT(reachedShare(moved), 0.4); // 0.514 when written
+    EXPECT_LE(compareRegions(truth, moved.labels).randIndexError, 0.01);
+}
+
+TEST(Segmentation, RefusesAnAbsurdMeasureDilationOrSeedStartReach)
 {
     const PointCloud cloud = shapeOf("dumbbell", 2'000);
     const SeedSpec seeds = truePartSeeds(cloud);
-    for (float dilation : {-1.f, kMaxMeasureDilation + 1.f, std::nanf("")}) {
-        SegmentationOptions options;
-        options.measureDilation = dilation;
-        EXPECT_THROW(segmentPointCloud(cloud, seeds, options), ParameterError) << dilation;
+    for (float bad : {-1.f, kMaxMeasureDilation + 3.f, std::nanf("")}) {
+        SegmentationOptions dilation, reach;
+        dilation.measureDilation = bad;
+        reach.seedStartReach = bad;
+        EXPECT_THROW(segmentPointCloud(cloud, seeds, dilation), ParameterError) << bad;
+        EXPECT_THROW(segmentPointCloud(cloud, seeds, reach), ParameterError) << bad;
     }
 }
 

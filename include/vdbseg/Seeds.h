@@ -197,6 +197,28 @@ std::vector<Seed> selectSeeds(const SeedSpec& spec, const std::vector<Eigen::Vec
 /// @brief The point indices of @a seeds, in order (what the fronts take).
 std::vector<std::uint32_t> seedPoints(const std::vector<Seed>& seeds);
 
+/// @brief Where each seed's front starts. A seed on a slow point (speed below
+///        @a minSpeed: inside a crease zone, where its front would stall
+///        within a few steps and leave its part to the neighbouring segments)
+///        starts instead from the point nearest to it along @a neighbors
+///        (shortest path, edge lengths = graph distances) whose speed is at
+///        least @a minSpeed and that is no other seed's point or start
+///        (seeds are taken in order), searched within the path length
+///        @a reach; a seed with no such point within reach starts where it
+///        is. The nearest fast point lies on the seed's side of the crease it
+///        sits in: a path to the other side crosses the crease's slow centre
+///        first. Ties go to the lower point index.
+/// @param neighbors  neighbour graph over the N points (rows need not be
+///                   symmetric)
+/// @param speed      N normalized speeds in [0, 1] (see SpeedField.h)
+/// @param reach      world units, >= 0 (0: every seed starts where it is)
+/// @return one point index per seed, in seed order
+/// @throw ParameterError when the sizes disagree or a seed is out of range
+std::vector<std::uint32_t> frontStartPoints(const std::vector<Seed>& seeds,
+                                            const NeighborGraph& neighbors,
+                                            const std::vector<float>& speed, float minSpeed,
+                                            float reach);
+
 /// @brief One seed per part of a known labeling (e.g. a generated shape's
 ///        ground truth): for each label >= 0, in increasing label order, the
 ///        point nearest to the part's centroid among the points at least half

@@ -68,6 +68,12 @@ struct SegmentationOptions
     bool featureNormalsForCut = true;
     FeatureNormalOptions featureNormals; ///< used when featureNormalsForCut
     SeedPlacementOptions seedPlacement; ///< automatic seeds
+    /// How far, in neighbourhood radii R, a seed inside a crease zone may
+    /// move its front's start to the nearest point of at least half speed
+    /// (frontStartPoints(), Seeds.h). Not for the Band speed law, whose m
+    /// and M are not known before the fronts run. 0: fronts start at their
+    /// seeds; at most kMaxMeasureDilation + 2.
+    float seedStartReach = 3.f;
 };
 
 /// @brief Wall-clock seconds of each stage.
@@ -113,6 +119,9 @@ struct SegmentationResult
     /// the order of workingPoints (of the cloud when that is empty).
     SurfaceGeometry geometry;
     std::vector<Seed> seeds;      ///< the seeds, in label order; Seed::point indexes the cloud
+    /// One point per seed, indexing the cloud: where its front started
+    /// (SegmentationOptions::seedStartReach).
+    std::vector<std::uint32_t> frontStarts;
     float voxelSize = 0.f;        ///< world units
     std::size_t shellVoxels = 0;  ///< active voxels of the shell
     openvdb::FloatGrid::Ptr curvatureField; ///< extended field K*, named "curvature"

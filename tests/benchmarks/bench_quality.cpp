@@ -36,6 +36,7 @@ struct Arguments
     std::vector<float> range;  ///< empty: the law's defaults
     float exponent = SpeedLaw{}.exponent;
     float dilation = SegmentationOptions{}.measureDilation;
+    float seedStartReach = SegmentationOptions{}.seedStartReach;
     CreaseOffsets creaseOffsets;
     float smoothing = SegmentationOptions{}.geometry.smoothing.sigma;
     bool pathSpeedCap = FrontOptions{}.pathSpeedCap;
@@ -70,6 +71,7 @@ void run(const Arguments& args)
                     options.geometry.smoothing.sigma = args.smoothing;
                     options.creaseOffsets = args.creaseOffsets;
                     options.measureDilation = args.dilation;
+                    options.seedStartReach = args.seedStartReach;
                     SpeedLaw& law = options.fronts.law;
                     law.normalization = parseSpeedNormalization(args.normalization);
                     law.exponent = args.exponent;
@@ -102,6 +104,7 @@ void run(const Arguments& args)
                             {"shape", shapeName}, {"points", shape.size()}, {"noise", std::stod(noise)},
                             {"seeds", seedMode}, {"measure", measure}, {"normalization", args.normalization},
                             {"exponent", args.exponent}, {"dilation", args.dilation},
+                            {"seed_start_reach", args.seedStartReach},
                             {"smoothing", args.smoothing},
                             {"crease_offsets", {args.creaseOffsets.concave, args.creaseOffsets.convex}},
                             {"path_speed_cap", args.pathSpeedCap},
@@ -148,6 +151,8 @@ int main(int argc, char** argv)
     app.add_option("--range", args.range, "m,M of the speed law")->delimiter(',')->expected(2);
     app.add_option("--exponent", args.exponent, "Exponent of the speed law");
     app.add_option("--dilation", args.dilation, "Measure dilation, neighbourhood radii R");
+    app.add_option("--seed-start-reach", args.seedStartReach,
+                   "How far a seed in a crease zone moves its front's start, radii R (0: not)");
     app.add_option("--smooth", args.smoothing, "Curvature smoothing sigma, mean spacings");
     std::vector<float> creaseOffsets;
     app.add_option("--crease-offsets", creaseOffsets, "CONCAVE,CONVEX offsets of the crease measure")

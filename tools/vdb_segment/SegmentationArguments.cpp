@@ -94,6 +94,7 @@ std::map<std::string, std::string> SegmentationArguments::metadata(
         {"vdbseg_crease_concave_offset", number(resolved.creaseOffsets.concave)},
         {"vdbseg_crease_convex_offset", number(resolved.creaseOffsets.convex)},
         {"vdbseg_measure_dilation", number(resolved.measureDilation)},
+        {"vdbseg_seed_start_reach", number(resolved.seedStartReach)},
         {"vdbseg_working_points", number(double(resolved.workingPoints))},
         {"vdbseg_shell_thickness", number(resolved.shellThickness)},
         {"vdbseg_band_half_width", number(f.halfWidth)},
@@ -153,6 +154,12 @@ void addSegmentationOptions(CLI::App& command, SegmentationArguments& args)
                        "Radius, in neighbourhood radii R, of a maximum filter applied to the "
                        "measure before it reaches the grid (closes gaps in creases; 0: none)")
         ->check(CLI::Range(0.f, kMaxMeasureDilation))
+        ->capture_default_str();
+    command.add_option("--seed-start-reach", o.seedStartReach,
+                       "How far, in neighbourhood radii R, a seed inside a crease zone moves "
+                       "its front's start to the nearest point of at least half speed (0: "
+                       "fronts start at their seeds)")
+        ->check(CLI::Range(0.f, kMaxMeasureDilation + 2.f))
         ->capture_default_str();
     command.add_option("--working-points", o.workingPoints,
                        "Clouds of more points are segmented on a random subset of N points "

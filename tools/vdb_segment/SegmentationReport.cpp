@@ -39,6 +39,7 @@ std::size_t countLabel(const std::vector<std::int32_t>& labels, std::int32_t lab
 } // namespace
 
 nlohmann::ordered_json segmentationReport(const std::filesystem::path& input,
+                                          const std::vector<Eigen::Vector3f>& positions,
                                           const SegmentationResult& result,
                                           const SegmentationArguments& segmentation,
                                           const GeometryArguments& geometry)
@@ -65,10 +66,15 @@ nlohmann::ordered_json segmentationReport(const std::filesystem::path& input,
         if (k < result.seeds.size()) {
             const Seed& seed = result.seeds[k];
             const FrontReport& front = result.frontReports[k];
+            const Eigen::Vector3f& position = positions[seed.point];
+            const std::uint32_t start = result.frontStarts[k];
             segment["seed"] = {{"index", seed.point},
                                {"origin", seed.origin},
-                               {"position", {front.seed.x(), front.seed.y(), front.seed.z()}},
+                               {"position", {position.x(), position.y(), position.z()}},
                                {"snap_distance", seed.snapDistance}};
+            segment["front_start"] = {{"index", start},
+                                      {"position", {front.seed.x(), front.seed.y(), front.seed.z()}},
+                                      {"distance", (positions[start] - position).norm()}};
             segment["points_reached_by_front"] = countLabel(result.frontLabels, label);
             segment["steps"] = front.steps;
             segment["stop_reason"] = frontStopName(front.reason);
@@ -109,11 +115,12 @@ nlohmann::ordered_json segmentationReport(const std::filesystem::path& input,
 }
 
 void writeSegmentationReport(const std::filesystem::path& path, const std::filesystem::path& input,
+                             const std::vector<Eigen::Vector3f>& positions,
                              const SegmentationResult& result,
                              const SegmentationArguments& segmentation,
                              const GeometryArguments& geometry)
 {
-    const std::string text = segmentationReport(input, result, segmentation, geometry).dump(2) + "\n";
+    const std::string text = segmentationReport(input, positions, result, segmentation, geometry).dump(2) + "\n";
     writeFileAtomically(path, [&](const std::filesystem::path& temporary) {
         std::ofstream out(temporary, std::ios::binary);
         out << text;
@@ -217,7 +224,8 @@ void writeSegmentationOutputs(const SegmentationOutputs& outputs, const std::fil
             }
         }
         if (outputs.report) {
-            writeSegmentationReport(*outputs.report, input, result, segmentation, geometry);
+            writeSegmentationReport(*outputs.report, input, cloud.positions, result, segmentation,
+                                    geometry);
             written.push_back(*outputs.report);
         }
     } catch (...) {

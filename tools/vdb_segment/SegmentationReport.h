@@ -20,16 +20,20 @@ namespace vdbseg::cli {
 /// @brief Peak resident memory of this process so far (bytes; 0 if unknown).
 std::size_t peakMemoryBytes();
 
-/// @brief The report as JSON: per segment its seed, points, steps and stop
-///        reason; unlabeled points before and after the cut; the cut's zones;
-///        stage seconds; peak memory; every parameter.
+/// @brief The report as JSON: per segment its seed, where its front started,
+///        points, steps and stop reason; unlabeled points before and after
+///        the cut; the cut's zones; stage seconds; peak memory; every
+///        parameter.
+/// @param positions  the N points of the segmented cloud
 nlohmann::ordered_json segmentationReport(const std::filesystem::path& input,
+                                          const std::vector<Eigen::Vector3f>& positions,
                                           const SegmentationResult& result,
                                           const SegmentationArguments& segmentation,
                                           const GeometryArguments& geometry);
 
 /// @brief segmentationReport() written to @a path, atomically.
 void writeSegmentationReport(const std::filesystem::path& path, const std::filesystem::path& input,
+                             const std::vector<Eigen::Vector3f>& positions,
                              const SegmentationResult& result,
                              const SegmentationArguments& segmentation,
                              const GeometryArguments& geometry);
