@@ -487,7 +487,18 @@ int FrontPropagator::Impl::reinitialize(Front& front)
 
 int FrontPropagator::Impl::rebuildBand(Front& front)
 {
-    levelset::dilateWithinShell(front.phi->tree(), front.leaves, shell->tree());
+    // A voxel the band gains holds +-background until the sweep; it stays
+    // in the band only if the sweep moves it inside, which one sweep does
+    // only where |grad Phi| > 1 there. Next to voxels no nearer the zero
+    // crossing than background - h / sqrt(3) its one-sided differences are
+    // at most h / sqrt(3) on each of three axes, so |grad Phi| <= 1 and the
+    // trim would drop it again: growing the band from those voxels only
+    // made leaves to delete. Later sweeps could move it on, so with more
+    // than one sweep every band voxel grows the band.
+    const float sourceLimit = options.reinitIterations == 1
+                                  ? background - 0.57f * voxelSize
+                                  : std::numeric_limits<float>::infinity();
+    levelset::dilateWithinShell(front.phi->tree(), front.leaves, shell->tree(), sourceLimit);
     return reinitialize(front);
 }
 

@@ -4,6 +4,7 @@
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 
+#include <cmath>
 #include <cstdint>
 #include <map>
 #include <vector>
@@ -62,11 +63,29 @@ constexpr int opposite(int face) { return face ^ 1; }
 } // namespace
 
 void dilateWithinShell(openvdb::FloatTree& band, const BandLeaves& leaves,
-                       const openvdb::MaskTree& shell)
+                       const openvdb::MaskTree& shell, float sourceLimit)
 {
+    // The active voxels that grow the band: |value| < sourceLimit.
+    std::vector<Words> sources(leaves.size());
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, leaves.size(), 16),
+                      [&](const tbb::blocked_range<std::size_t>& range) {
+        for (std::size_t n = range.begin(); n < range.end(); ++n) {
+            const FloatLeaf& leaf = leaves.leaf(n);
+            const float* values = leaf.buffer().data();
+            Words& words = sources[n];
+            words = wordsOf(leaf);
+            for (openvdb::Index x = 0; x < 8; ++x) {
+                for (Word bits = words[x]; bits != 0; bits &= bits - 1) {
+                    const auto bit = static_cast<openvdb::Index>(__builtin_ctzll(bits));
+                    if (!(std::fabs(values[64 * x + bit]) < sourceLimit)) words[x] &= ~(Word(1) << bit);
+                }
+            }
+        }
+    });
+
     // Pass 1 (parallel, topology read-only): each leaf pulls the voxels its
-    // own and its neighbours' active voxels reach; growth into a leaf the
-    // band does not have yet is pushed to a per-thread list.
+    // own and its neighbours' sources reach; growth into a leaf the band
+    // does not have yet is pushed to a per-thread list.
     std::vector<Words> grown(leaves.size());
     using NewLeaf = std::pair<openvdb::Coord, Words>;
     tbb::enumerable_thread_specific<std::vector<NewLeaf>> newLeaves;
@@ -77,16 +96,17 @@ void dilateWithinShell(openvdb::FloatTree& band, const BandLeaves& leaves,
         for (std::size_t n = range.begin(); n < range.end(); ++n) {
             const FloatLeaf& leaf = leaves.leaf(n);
             const Words active = wordsOf(leaf);
-            Words reach = dilateInside(active);
+            Words reach = dilateInside(sources[n]);
             for (int f = 0; f < 6; ++f) {
-                if (const FloatLeaf* other = leaves.neighbourLeaf(n, static_cast<std::size_t>(f))) {
-                    const Words in = acrossFace(wordsOf(*other), opposite(f));
+                const std::int32_t m = leaves.neighbours(n)[static_cast<std::size_t>(f)];
+                if (m != BandLeaves::kNone) {
+                    const Words in = acrossFace(sources[static_cast<std::size_t>(m)], opposite(f));
                     for (int x = 0; x < 8; ++x) reach[x] |= in[x];
                 } else {
                     const openvdb::Coord origin = neighbourLeafOrigin(leaf.origin(), static_cast<std::size_t>(f));
                     const MaskLeaf* shellLeaf = shellAccessor.probeConstLeaf(origin);
                     if (!shellLeaf) continue;
-                    Words out = acrossFace(active, f);
+                    Words out = acrossFace(sources[n], f);
                     const Words allowed = wordsOf(*shellLeaf);
                     Word any = 0;
                     for (int x = 0; x < 8; ++x) any |= (out[x] &= allowed[x]);

@@ -7,10 +7,11 @@
 
 namespace vdbseg::levelset {
 
-/// Activates every inactive face neighbour of an active voxel of @a band that
-/// is active in @a shell; @a leaves must describe @a band's current topology
-/// (it is stale afterwards). Newly active voxels keep the value they had (the
-/// +-background of the trimmed band, or the tile value of a new leaf).
+/// Activates every inactive face neighbour of an active voxel of @a band with
+/// |value| < @a sourceLimit that is active in @a shell; @a leaves must
+/// describe @a band's current topology (it is stale afterwards). Newly active
+/// voxels keep the value they had (the +-background of the trimmed band, or
+/// the tile value of a new leaf).
 ///
 /// OpenVDB's tools::dilateActiveValues() does the same without the shell
 /// clip, but builds a whole mask tree per call (a 32^3-entry root table that
@@ -18,7 +19,7 @@ namespace vdbseg::levelset {
 /// step, that fixed cost was ~10x the work of the advection itself. This one
 /// works on the leaves' 64-bit mask words and touches nothing else.
 void dilateWithinShell(openvdb::FloatTree& band, const BandLeaves& leaves,
-                       const openvdb::MaskTree& shell);
+                       const openvdb::MaskTree& shell, float sourceLimit);
 
 /// Replaces every leaf of @a band without active voxels by an inactive tile
 /// of value -background when its shell voxels are all inside (negative),
