@@ -66,8 +66,8 @@ struct FrontierSummary
 {
     float speed = 0.f;      ///< max effective normalized speed
     float freeSpeed = 0.f;  ///< max normalized speed, ignoring other fronts' voxels
-    /// max normalized speed on the unowned frontier voxels: the speed the
-    /// next time step is sized for
+    /// max normalized speed on the unowned frontier voxels next to an owned
+    /// one: the speed the next time step is sized for
     float frontierSpeed = 0.f;
     std::size_t voxels = 0;      ///< frontier voxels
     std::size_t bandVoxels = 0;  ///< all voxels advected
@@ -187,9 +187,10 @@ struct FrontPropagator::Impl
     };
 
     /// The path-speed cap of a front at a voxel: the largest record among
-    /// the voxel and its face neighbours that the front owns, or 1 where it
-    /// owns none of them (ahead of the front). Reads the voxel's own leaves
-    /// directly: the accessors only for neighbours across a leaf face.
+    /// the voxel and its face neighbours that the front owns, or kNoRecord
+    /// where it owns none of them (ahead of the front: no cap). Reads the
+    /// voxel's own leaves directly: the accessors only for neighbours across
+    /// a leaf face.
     struct PathCapReader
     {
         static_assert(openvdb::Int32Tree::LeafNodeType::LOG2DIM == 3 &&
@@ -229,8 +230,9 @@ struct FrontPropagator::Impl
                     if (owners.getValue(next) == front) cap = std::max(cap, records.getValue(next));
                 }
             }
-            return cap < 0.f ? 1.f : cap;
+            return cap;
         }
+        static constexpr float kNoRecord = -1.f;
     };
 
     void advect(Front& front, std::int32_t index, FrontierSummary& frontier);
@@ -392,9 +394,15 @@ void FrontPropagator::Impl::advect(Front& front, std::int32_t index, FrontierSum
                     const float value = phi[i];
                     float freeSpeed = speedOf(i);
                     const std::int32_t owner = ownerLeaf ? ownerLeaf->getValue(i) : -1;
+                    // Whether a record of the path behind bounds this voxel's
+                    // speed (always, without the path cap).
+                    bool behind = !pathCap;
                     if (pathCap && value <= 1.5f * h && freeSpeed > 0.f) {
-                        freeSpeed =
-                            std::min(freeSpeed, (*pathCap)(leaf.offsetToGlobalCoord(i), i, index));
+                        const float record = (*pathCap)(leaf.offsetToGlobalCoord(i), i, index);
+                        if (record != PathCapReader::kNoRecord) {
+                            freeSpeed = std::min(freeSpeed, record);
+                            behind = true;
+                        }
                     }
                     const float s = (owner == -1 || owner == index) ? freeSpeed : 0.f;
                     ++summary.bandVoxels;
@@ -413,7 +421,14 @@ void FrontPropagator::Impl::advect(Front& front, std::int32_t index, FrontierSum
                         summary.speed = std::max(summary.speed, s * motion);
                         summary.freeSpeed = std::max(summary.freeSpeed, freeSpeed * motion);
                         ++summary.voxels;
-                        if (owner == -1) summary.frontierSpeed = std::max(summary.frontierSpeed, s);
+                        // The step is sized for the voxels where the crossing
+                        // has a path behind it: one diagonal to the crossing
+                        // has no owned face neighbour, hence no cap, and would
+                        // hold the step at full speed while a capped front
+                        // crawls. advect() clamps it to the step's speed.
+                        if (owner == -1 && behind) {
+                            summary.frontierSpeed = std::max(summary.frontierSpeed, s);
+                        }
                     }
                     if (s <= 0.f) {
                         result[i] = value;
@@ -578,7 +593,9 @@ void FrontPropagator::Impl::applyClaims()
             speedOf.moveTo(all[i].voxel);
             pathCap.moveTo(all[i].voxel);
             const Index offset = FloatTree::LeafNodeType::coordToOffset(all[i].voxel);
-            records.push_back(std::min(speedOf(offset), pathCap(all[i].voxel, offset, all[i].front)));
+            const float record = pathCap(all[i].voxel, offset, all[i].front);
+            records.push_back(record == PathCapReader::kNoRecord ? speedOf(offset)
+                                                                 : std::min(speedOf(offset), record));
         }
     }
     auto capWriter = pathSpeed ? std::optional<openvdb::FloatGrid::Accessor>(pathSpeed->getAccessor())

@@ -439,7 +439,7 @@ TEST(CommandSegment, VdbHoldsTheNamedGridsWithTheirMetadata)
 {
     const test::TempDir dir;
     const auto vdb = dir.file("parts.vdb");
-    constexpr int kInterval = 50;
+    constexpr int kInterval = 20;
     const auto [cube, seeds, output, report, run] =
         segmentCube(dir, 8000, {"--vdb", vdb.string(), "--snapshots", std::to_string(kInterval)});
     ASSERT_EQ(run.exitCode, 0) << run.err;

@@ -150,7 +150,8 @@ public:
     int maxSteps() const;
     /// @brief Engine time of the next step: cfl / (speedScale s_max), where
     ///        s_max is the largest normalized speed on the running fronts'
-    ///        frontiers (unowned voxels with 0 < Phi <= h) in the last step,
+    ///        frontiers (unowned voxels with 0 < Phi <= h next to a voxel the
+    ///        front owns, where the path speed cap applies) in the last step,
     ///        so steps lengthen when every front is slow. Band voxels faster
     ///        than s_max are advected at s_max, so no voxel moves more than
     ///        cfl voxels (the CFL condition).
