@@ -77,9 +77,10 @@ std::vector<std::uint32_t> startsOfFronts(const SegmentationResult& result,
                             options.seedStartReach * result.curvatureScale);
 }
 
-/// The pipeline on every point of @a cloud (validated by the caller).
-SegmentationResult segmentEveryPoint(const PointCloud& cloud, const SeedSpec& seedSpec,
-                                     const SegmentationOptions& options,
+/// The pipeline on every point of @a cloud (validated by the caller), a
+/// working set of @a inputPoints points or the whole input.
+SegmentationResult segmentEveryPoint(const PointCloud& cloud, std::size_t inputPoints,
+                                     const SeedSpec& seedSpec, const SegmentationOptions& options,
                                      Interrupter* interrupter, const EvolutionObserver& observer)
 {
     SegmentationResult result;
@@ -135,12 +136,18 @@ SegmentationResult segmentEveryPoint(const PointCloud& cloud, const SeedSpec& se
         const float smallestVoxel =
             result.geometry.meanSpacing / float(2 * options.shellThickness + 1);
         if (shellOptions.voxelSize < smallestVoxel) {
-            char message[256];
+            char subset[128] = "";
+            if (cloud.size() < inputPoints) {
+                std::snprintf(subset, sizeof subset,
+                              " (of the working set: %zu of the %zu points, --working-points)",
+                              cloud.size(), inputPoints);
+            }
+            char message[384];
             std::snprintf(message, sizeof message,
-                          "voxel size %g is below the mean point spacing %g / (2 x shell thickness "
-                          "+ 1): the shell would fall apart into one island per point; use a "
-                          "larger voxel size or a thicker shell",
-                          double(shellOptions.voxelSize), double(result.geometry.meanSpacing));
+                          "voxel size %g is below the mean point spacing %g%s / (2 x shell "
+                          "thickness + 1): the shell would fall apart into one island per point; "
+                          "use a larger voxel size or a thicker shell",
+                          double(shellOptions.voxelSize), double(result.geometry.meanSpacing), subset);
             throw ParameterError(message);
         }
         shellOptions.maxMemoryBytes =
@@ -248,7 +255,7 @@ SegmentationResult segmentWorkingSet(const PointCloud& cloud, const SeedSpec& se
     }
 
     SegmentationResult result =
-        segmentEveryPoint(working, workingSeeds, options, interrupter, observer);
+        segmentEveryPoint(working, cloud.size(), workingSeeds, options, interrupter, observer);
     for (std::uint32_t& start : result.frontStarts) start = subset[start];
     for (std::size_t k = 0; k < result.seeds.size(); ++k) {
         if (k < explicitSeeds.size()) {
@@ -312,7 +319,8 @@ SegmentationResult segmentPointCloud(const PointCloud& cloud, const SeedSpec& se
     if (options.workingPoints != 0 && cloud.size() > options.workingPoints) {
         return segmentWorkingSet(cloud, seedSpec, options, interrupter, observer);
     }
-    SegmentationResult result = segmentEveryPoint(cloud, seedSpec, options, interrupter, observer);
+    SegmentationResult result =
+        segmentEveryPoint(cloud, cloud.size(), seedSpec, options, interrupter, observer);
     result.normals = result.geometry.normals.normals;
     return result;
 }

@@ -333,6 +333,18 @@ TEST(Segmentation, RefusesAWorkingSetTooSmallToSegment)
     }
     options.workingPoints = kMinWorkingPoints; // the smallest accepted
     EXPECT_NO_THROW(segmentPointCloud(cloud, truePartSeeds(cloud), options));
+
+    // A voxel size below the spacing: on a working set the message says
+    // whose spacing it is (1002: the 1000 random points and two seeds).
+    options.voxelSize.voxelSize = 1e-3f;
+    try {
+        segmentPointCloud(cloud, truePartSeeds(cloud), options);
+        ADD_FAILURE() << "a voxel size below the subset's spacing was accepted";
+    } catch (const ParameterError& error) {
+        EXPECT_NE(std::string(error.what()).find("of the working set: 1002 of the 2000 points"),
+                  std::string::npos)
+            << error.what();
+    }
 }
 
 TEST(FeatureNormals, StepAtASharpEdgeWherePcaNormalsRamp)
