@@ -500,13 +500,13 @@ std::vector<std::uint32_t> frontStartPoints(const std::vector<Seed>& seeds,
         if (speed[seed.point] < minSpeed && reach > 0.f) {
             // Dijkstra from the seed, bounded by reach; only the few points
             // within reach are ever stored.
-            std::map<std::uint32_t, float> settled;
+            std::set<std::uint32_t> settled;
             std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> queue;
             queue.push({0.f, seed.point});
             while (!queue.empty()) {
                 const auto [length, point] = queue.top();
                 queue.pop();
-                if (!settled.emplace(point, length).second) continue;
+                if (!settled.insert(point).second) continue;
                 if (speed[point] >= minSpeed && taken.count(point) == 0) {
                     start = point;
                     break;

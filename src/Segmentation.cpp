@@ -310,9 +310,9 @@ SegmentationResult segmentPointCloud(const PointCloud& cloud, const SeedSpec& se
                              " neighbourhood radii");
     }
     validateWorkingPoints(options.workingPoints);
-    if (!(options.seedStartReach >= 0.f && options.seedStartReach <= kMaxMeasureDilation + 2.f)) {
+    if (!(options.seedStartReach >= 0.f && options.seedStartReach <= kMaxSeedStartReach)) {
         throw ParameterError("--seed-start-reach " + std::to_string(options.seedStartReach) +
-                             ": must be between 0 and " + std::to_string(int(kMaxMeasureDilation) + 2) +
+                             ": must be between 0 and " + std::to_string(int(kMaxSeedStartReach)) +
                              " neighbourhood radii");
     }
     if (seedSpec.empty()) throw ParameterError("no seeds given");

@@ -205,7 +205,7 @@ TEST(Segmentation, RefusesAnAbsurdMeasureDilationOrSeedStartReach)
 {
     const PointCloud cloud = shapeOf("dumbbell", 2'000);
     const SeedSpec seeds = truePartSeeds(cloud);
-    for (float bad : {-1.f, kMaxMeasureDilation + 3.f, std::nanf("")}) {
+    for (float bad : {-1.f, kMaxSeedStartReach + 1.f, std::nanf("")}) {
         SegmentationOptions dilation, reach;
         dilation.measureDilation = bad;
         reach.seedStartReach = bad;

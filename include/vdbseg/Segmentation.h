@@ -29,6 +29,11 @@ namespace vdbseg {
 /// @brief Largest SegmentationOptions::measureDilation, in neighbourhood radii.
 constexpr float kMaxMeasureDilation = 8.f;
 
+/// @brief Largest SegmentationOptions::seedStartReach, in neighbourhood
+///        radii: a crease zone reaches beyond its crease by the dilation
+///        plus the measure's own neighbourhood radius; one more for margin.
+constexpr float kMaxSeedStartReach = kMaxMeasureDilation + 2.f;
+
 /// @brief Smallest SegmentationOptions::workingPoints other than 0.
 constexpr std::size_t kMinWorkingPoints = 1000;
 
@@ -72,7 +77,7 @@ struct SegmentationOptions
     /// move its front's start to the nearest point of at least half speed
     /// (frontStartPoints(), Seeds.h). Not for the Band speed law, whose m
     /// and M are not known before the fronts run. 0: fronts start at their
-    /// seeds; at most kMaxMeasureDilation + 2.
+    /// seeds; at most kMaxSeedStartReach.
     float seedStartReach = 3.f;
 };
 

@@ -159,7 +159,7 @@ void addSegmentationOptions(CLI::App& command, SegmentationArguments& args)
                        "How far, in neighbourhood radii R, a seed inside a crease zone moves "
                        "its front's start to the nearest point of at least half speed (0: "
                        "fronts start at their seeds)")
-        ->check(CLI::Range(0.f, kMaxMeasureDilation + 2.f))
+        ->check(CLI::Range(0.f, kMaxSeedStartReach))
         ->capture_default_str();
     command.add_option("--working-points", o.workingPoints,
                        "Clouds of more points are segmented on a random subset of N points "
