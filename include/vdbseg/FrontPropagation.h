@@ -83,7 +83,8 @@ const char* frontStopName(FrontStop reason);
 /// @brief What happened to one front.
 struct FrontReport
 {
-    Eigen::Vector3f seed = Eigen::Vector3f::Zero(); ///< seed position, world units
+    /// The position given to addSeed(): where the front started, world units.
+    Eigen::Vector3f seed = Eigen::Vector3f::Zero();
     FrontStop reason = FrontStop::Running;
     int steps = 0;                 ///< time steps it was advanced
     float time = 0.f;              ///< engine time when it stopped
