@@ -394,19 +394,22 @@ void FrontPropagator::Impl::advect(Front& front, std::int32_t index, FrontierSum
                     const float value = phi[i];
                     float freeSpeed = speedOf(i);
                     const std::int32_t owner = ownerLeaf ? ownerLeaf->getValue(i) : -1;
+                    const bool open = owner == -1 || owner == index;
+                    const bool onFrontier = value > 0.f && value <= h;
                     // Whether a record of the path behind bounds this voxel's
-                    // speed (always, without the path cap).
+                    // speed (always, without the path cap). Another front's
+                    // voxel does not move; its capped speed only matters on
+                    // the frontier, where it tells blocked from stalled.
                     bool behind = !pathCap;
-                    if (pathCap && value <= 1.5f * h && freeSpeed > 0.f) {
+                    if (pathCap && value <= 1.5f * h && freeSpeed > 0.f && (open || onFrontier)) {
                         const float record = (*pathCap)(leaf.offsetToGlobalCoord(i), i, index);
                         if (record != PathCapReader::kNoRecord) {
                             freeSpeed = std::min(freeSpeed, record);
                             behind = true;
                         }
                     }
-                    const float s = (owner == -1 || owner == index) ? freeSpeed : 0.f;
+                    const float s = open ? freeSpeed : 0.f;
                     ++summary.bandVoxels;
-                    const bool onFrontier = value > 0.f && value <= h;
                     if (s <= 0.f && !onFrontier) {
                         result[i] = value;
                         continue;
