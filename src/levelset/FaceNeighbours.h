@@ -46,19 +46,22 @@ inline float godunovNormSqrd(bool outside, float value, const FaceNeighbours& n)
 inline float interfaceDistance(float value, const FaceNeighbours& n, float voxelSize,
                                float notInterface)
 {
+    // Most band voxels are not next to the crossing: decide that first.
     bool interface = value == 0.f;
+    for (int face = 0; face < 6 && !interface; ++face) {
+        interface = n.present[face] && n.value[face] * value < 0.f;
+    }
+    if (!interface) return value >= 0.f ? notInterface : -notInterface;
     float norm2 = 0.f;
     for (int axis = 0; axis < 3; ++axis) {
         const bool hasMinus = n.present[2 * axis], hasPlus = n.present[2 * axis + 1];
         const float minus = n.value[2 * axis], plus = n.value[2 * axis + 1];
-        if ((hasMinus && minus * value < 0.f) || (hasPlus && plus * value < 0.f)) interface = true;
         float difference = 0.f;
         if (hasMinus && hasPlus) difference = 0.5f * std::fabs(plus - minus);
         if (hasPlus) difference = std::max(difference, std::fabs(plus - value));
         if (hasMinus) difference = std::max(difference, std::fabs(value - minus));
         norm2 += difference * difference;
     }
-    if (!interface) return value >= 0.f ? notInterface : -notInterface;
     const float norm = std::sqrt(norm2);
     return norm > 1e-6f * voxelSize ? value * voxelSize / norm : value;
 }
