@@ -146,6 +146,7 @@ struct FrontPropagator::Impl
     openvdb::MaskGrid::ConstPtr shell;
     openvdb::FloatGrid::ConstPtr curvature;
     openvdb::FloatGrid::Ptr speed;      // Global and Fixed laws only
+    std::optional<std::pair<float, float>> speedRange; // their m and M
     openvdb::Int32Grid::Ptr owners;
     openvdb::FloatGrid::Ptr pathSpeed;  // per owned voxel: slowest speed on the way (pathSpeedCap)
     FrontOptions options;
@@ -271,6 +272,7 @@ FrontPropagator::FrontPropagator(openvdb::MaskGrid::ConstPtr shell,
             options.law.normalization == SpeedNormalization::Global
                 ? fieldQuantiles(*curvature, options.law.lowPercentile, options.law.highPercentile)
                 : std::make_pair(options.law.lowValue, options.law.highValue);
+        impl.speedRange = std::make_pair(m, M);
         impl.speed = buildSpeedGrid(*curvature, options.law, m, M);
         impl.speed->insertMeta("speed_m", openvdb::FloatMetadata(m));
         impl.speed->insertMeta("speed_M", openvdb::FloatMetadata(M));
@@ -727,6 +729,11 @@ openvdb::FloatGrid::ConstPtr FrontPropagator::front(std::size_t i) const
 openvdb::Int32Grid::ConstPtr FrontPropagator::owners() const { return mImpl->owners; }
 
 openvdb::FloatGrid::ConstPtr FrontPropagator::speed() const { return mImpl->speed; }
+
+std::optional<std::pair<float, float>> FrontPropagator::speedRange() const
+{
+    return mImpl->speedRange;
+}
 
 const std::vector<FrontReport>& FrontPropagator::reports() const { return mImpl->reports; }
 

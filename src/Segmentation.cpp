@@ -54,23 +54,18 @@ float curvatureScale(const SurfaceGeometry& geometry, const GeometryOptions& opt
 
 namespace {
 
-/// Starts of the fronts of @a result's seeds, once its measure and curvature
-/// field are known.
+/// Starts of the fronts of @a result's seeds, with the speed law of
+/// @a engine (its m and M), once the measure is known.
 std::vector<std::uint32_t> startsOfFronts(const SegmentationResult& result,
+                                          const FrontPropagator& engine,
                                           const SegmentationOptions& options)
 {
-    const SpeedLaw& law = options.fronts.law;
-    if (options.seedStartReach <= 0.f || law.normalization == SpeedNormalization::Band) {
-        return seedPoints(result.seeds);
-    }
-    // The same m and M as the fronts (FrontPropagator's constructor).
-    const auto [m, M] = law.normalization == SpeedNormalization::Global
-                            ? fieldQuantiles(*result.curvatureField, law.lowPercentile,
-                                             law.highPercentile)
-                            : std::make_pair(law.lowValue, law.highValue);
+    const auto range = engine.speedRange();
+    if (options.seedStartReach <= 0.f || !range) return seedPoints(result.seeds);
+    const auto [m, M] = *range;
     std::vector<float> speed(result.speedCurvature.size());
     for (std::size_t i = 0; i < speed.size(); ++i) {
-        speed[i] = normalizedSpeed(result.speedCurvature[i], m, M, law);
+        speed[i] = normalizedSpeed(result.speedCurvature[i], m, M, options.fronts.law);
     }
     constexpr float kStartSpeed = 0.5f;
     return frontStartPoints(result.seeds, result.geometry.neighbors, speed, kStartSpeed,
@@ -162,7 +157,7 @@ SegmentationResult segmentEveryPoint(const PointCloud& cloud, std::size_t inputP
     {
         StageTimer timer(result.seconds.evolution);
         FrontPropagator engine(shell, result.curvatureField, options.fronts, interrupter);
-        result.frontStarts = startsOfFronts(result, options);
+        result.frontStarts = startsOfFronts(result, engine, options);
         for (std::uint32_t start : result.frontStarts) engine.addSeed(positions[start]);
         {
             ScopedOperation operation(interrupter, "front propagation");

@@ -280,6 +280,29 @@ TEST(FrontPropagation, SameResultWithOneAndTwoThreads)
     EXPECT_GE(used.size(), 3u);
 }
 
+TEST(FrontPropagation, SpeedRangeIsTheLawsMAndM)
+{
+    // A field rising along x, so that its quantiles differ from the law's
+    // fixed values.
+    const Scene scene = flatScene(0.02f, [](const Eigen::Vector3f& p) { return 0.5f * (p.x() + 1.f); });
+    FrontOptions options;
+    options.law.normalization = SpeedNormalization::Fixed;
+    const auto fixed = FrontPropagator(scene.shell, scene.field, options).speedRange();
+    ASSERT_TRUE(fixed.has_value());
+    EXPECT_EQ(*fixed, std::make_pair(options.law.lowValue, options.law.highValue));
+
+    options.law.normalization = SpeedNormalization::Global;
+    const FrontPropagator global(scene.shell, scene.field, options);
+    ASSERT_TRUE(global.speedRange().has_value());
+    EXPECT_EQ(*global.speedRange(),
+              fieldQuantiles(*scene.field, options.law.lowPercentile, options.law.highPercentile));
+    EXPECT_EQ(global.speedRange()->first, global.speed()->metaValue<float>("speed_m"));
+    EXPECT_EQ(global.speedRange()->second, global.speed()->metaValue<float>("speed_M"));
+
+    options.law.normalization = SpeedNormalization::Band;
+    EXPECT_FALSE(FrontPropagator(scene.shell, scene.field, options).speedRange().has_value());
+}
+
 TEST(FrontPropagation, RejectsSeedsOutsideTheShellAndBadOptions)
 {
     const Scene scene = flatScene(0.02f);

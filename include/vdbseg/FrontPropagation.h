@@ -30,7 +30,9 @@
 #include <cstddef>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace vdbseg {
@@ -143,6 +145,10 @@ public:
     ///        Global and Fixed laws; empty for the Band law, whose speed
     ///        depends on the front.
     openvdb::FloatGrid::ConstPtr speed() const;
+    /// @brief m and M of the Global and Fixed laws (what speed() was built
+    ///        with; also its metadata speed_m, speed_M); std::nullopt for
+    ///        the Band law, whose m and M are each front's band's.
+    std::optional<std::pair<float, float>> speedRange() const;
     /// @brief Per-front reports, in seed order.
     const std::vector<FrontReport>& reports() const;
     /// @brief Totals of the run so far.
