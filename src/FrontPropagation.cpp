@@ -390,7 +390,8 @@ void FrontPropagator::Impl::advect(Front& front, std::int32_t index, FrontierSum
                 float* result = leaves.values(n, 0);
                 speedOf.moveTo(leaf.origin());
                 if (pathCap) pathCap->moveTo(leaf.origin());
-                const auto* ownerLeaf = owners->tree().probeConstLeaf(leaf.origin());
+                const auto* ownerLeaf =
+                    pathCap ? pathCap->ownerLeaf : owners->tree().probeConstLeaf(leaf.origin());
                 for (auto voxel = leaf.getValueMask().beginOn(); voxel; ++voxel) {
                     const Index i = voxel.pos();
                     const float value = phi[i];
@@ -513,8 +514,10 @@ int FrontPropagator::Impl::rebuildBand(Front& front)
     // crossing than background - h / sqrt(3) its one-sided differences are
     // at most h / sqrt(3) on each of three axes, so |grad Phi| <= 1 and the
     // trim would drop it again: growing the band from those voxels only
-    // made leaves to delete. Later sweeps could move it on, so with more
-    // than one sweep every band voxel grows the band.
+    // made leaves to delete. The limit is 0.57 h, just under h / sqrt(3) =
+    // 0.577 h, so that rounding keeps every voxel that could matter a
+    // source. Later sweeps could move it on, so with more than one sweep
+    // every band voxel grows the band.
     const float sourceLimit = options.reinitIterations == 1
                                   ? background - 0.57f * voxelSize
                                   : std::numeric_limits<float>::infinity();
