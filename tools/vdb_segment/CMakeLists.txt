@@ -11,6 +11,7 @@ add_executable(vdb_segment
   CommandSegment.cpp
   CommandDemo.cpp
   GeometryArguments.cpp
+  HeapSettings.cpp
   SegmentationArguments.cpp
   SegmentationReport.cpp
 )

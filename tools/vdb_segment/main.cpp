@@ -3,6 +3,7 @@
 // only dispatches and maps the outcome to an exit code.
 #include "CliSupport.h"
 #include "Commands.h"
+#include "HeapSettings.h"
 
 #include <vdbseg/Version.h>
 
@@ -13,6 +14,7 @@
 int main(int argc, char** argv)
 {
     using namespace vdbseg::cli;
+    configureHeap();
 
     CLI::App tool{"vdb_segment: level-set segmentation of point-sampled surfaces on sparse "
                   "OpenVDB grids",
