@@ -6,6 +6,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 namespace vdbseg::detail {
@@ -13,22 +14,35 @@ namespace vdbseg::detail {
 /// @brief E(x) = constant + sum_p U_p(x_p) + sum_(p,q) V_pq(x_p, x_q) over
 ///        x_p in {0, 1}, with every V_pq submodular (Kolmogorov & Zabih 2004).
 ///        x_p = 0 is the source side of the cut.
+///
+/// The pairs (p, q) that may carry a term are fixed when it is made, so that
+/// the flow graph is built once: the moves of an alpha-expansion differ in
+/// their terms only, and each minimize() just sets the graph's capacities.
 class BinaryEnergy
 {
 public:
-    /// @param pairwiseTerms  expected number of addPairwise() calls (a
-    ///                       reservation only)
-    explicit BinaryEnergy(std::size_t variables, std::size_t pairwiseTerms = 0);
+    struct Pair
+    {
+        std::uint32_t p, q;
+    };
+
+    /// @param variables  number of variables x_0 .. x_(variables - 1)
+    /// @param pairs      the pairs addPairwise() may name, by their index here
+    BinaryEnergy(std::size_t variables, const std::vector<Pair>& pairs);
+    ~BinaryEnergy();
+    BinaryEnergy(const BinaryEnergy&) = delete;
+    BinaryEnergy& operator=(const BinaryEnergy&) = delete;
 
     /// @brief Adds @a cost0 to U_p(0) and @a cost1 to U_p(1).
     void addUnary(std::uint32_t p, double cost0, double cost1);
 
-    /// @brief Adds V(x_p, x_q) given by its four values; requires
-    ///        e01 + e10 >= e00 + e11 (submodular), which every Potts term is.
-    void addPairwise(std::uint32_t p, std::uint32_t q, double e00, double e01, double e10, double e11);
+    /// @brief Adds V(x_p, x_q) of pairs[@a pair] given by its four values;
+    ///        requires e01 + e10 >= e00 + e11 (submodular), which every Potts
+    ///        term is.
+    void addPairwise(std::size_t pair, double e00, double e01, double e10, double e11);
 
-    /// @brief Minimizes E by one max-flow; call it once, after every term
-    ///        was added (it hands the terms over to the flow graph).
+    /// @brief Minimizes E by one max-flow, then clears every term, so that
+    ///        the next energy on the same pairs can be added and minimized.
     /// @return the minimum energy; value() then gives the minimizer
     double minimize();
 
@@ -36,16 +50,13 @@ public:
     int value(std::uint32_t p) const { return mValue[p]; }
 
 private:
-    struct Link
-    {
-        std::uint32_t p, q;
-        double pq; ///< cut when x_p = 0 and x_q = 1
-        double qp; ///< cut when x_p = 1 and x_q = 0
-    };
+    struct FlowGraph;
     std::vector<double> mCost0, mCost1;
+    std::vector<Pair> mPairs;
+    std::vector<double> mPairWeight; ///< per pair: the capacity of its n-link, each way
     double mConstant = 0.0;
-    std::vector<Link> mLinks;
     std::vector<char> mValue;
+    std::unique_ptr<FlowGraph> mGraph;
 };
 
 } // namespace vdbseg::detail

@@ -144,14 +144,24 @@ Zone buildZone(const CutContext& context, std::vector<std::uint32_t> points)
     return zone;
 }
 
+/// The zone's binary energies, one term per link (in the order of links).
+detail::BinaryEnergy binaryEnergyOn(const Zone& zone)
+{
+    std::vector<detail::BinaryEnergy::Pair> pairs;
+    pairs.reserve(zone.links.size());
+    for (const Zone::Link& link : zone.links) pairs.push_back({link.p, link.q});
+    return detail::BinaryEnergy(zone.size(), pairs);
+}
+
 /// Exact: x_p = 0 takes segment 0, x_p = 1 segment 1.
 std::vector<std::uint32_t> cutTwoSegments(const Zone& zone)
 {
     const auto n = static_cast<std::uint32_t>(zone.size());
-    detail::BinaryEnergy energy(n, zone.links.size());
+    detail::BinaryEnergy energy = binaryEnergyOn(zone);
     for (std::uint32_t p = 0; p < n; ++p) energy.addUnary(p, zone.rimCost(p, 0), zone.rimCost(p, 1));
-    for (const Zone::Link& link : zone.links) {
-        energy.addPairwise(link.p, link.q, 0.0, link.weight, link.weight, 0.0);
+    for (std::size_t i = 0; i < zone.links.size(); ++i) {
+        const double w = zone.links[i].weight;
+        energy.addPairwise(i, 0.0, w, w, 0.0);
     }
     energy.minimize();
     std::vector<std::uint32_t> segmentOf(n);
@@ -210,6 +220,7 @@ std::vector<std::uint32_t> expandSegments(const CutContext& context, const Zone&
     int lastChange = 0;
     int moves = 0;
     bool lowered = true;
+    detail::BinaryEnergy move = binaryEnergyOn(zone);
     for (report.expansionCycles = 0; report.expansionCycles < maxCycles && lowered;) {
         ++report.expansionCycles;
         lowered = false;
@@ -218,15 +229,14 @@ std::vector<std::uint32_t> expandSegments(const CutContext& context, const Zone&
             checkInterrupt(interrupter);
             triedAt[alpha] = ++moves;
             // x_p = 1: p switches to alpha; x_p = 0: p keeps its segment.
-            detail::BinaryEnergy move(n, zone.links.size());
             for (std::uint32_t p = 0; p < n; ++p) {
                 move.addUnary(p, zone.rimCost(p, segmentOf[p]), zone.rimCost(p, alpha));
             }
-            for (const Zone::Link& link : zone.links) {
+            for (std::size_t i = 0; i < zone.links.size(); ++i) {
+                const Zone::Link& link = zone.links[i];
                 const std::uint32_t a = segmentOf[link.p], b = segmentOf[link.q];
                 const double w = link.weight;
-                move.addPairwise(link.p, link.q, a != b ? w : 0.0, a != alpha ? w : 0.0,
-                                 alpha != b ? w : 0.0, 0.0);
+                move.addPairwise(i, a != b ? w : 0.0, a != alpha ? w : 0.0, alpha != b ? w : 0.0, 0.0);
             }
             move.minimize();
             for (std::uint32_t p = 0; p < n; ++p) candidate[p] = move.value(p) ? alpha : segmentOf[p];

@@ -488,6 +488,32 @@ TEST(BoundaryCut, AlphaExpansionIsWithinItsBoundOnTinyGraphs)
     EXPECT_GE(optimal, 5);
 }
 
+TEST(BoundaryCut, AlphaExpansionEndsWhereNoExpansionLowersTheEnergy)
+{
+    // Every move reuses the zone's flow graph with new capacities: a term
+    // or a residual left over from an earlier move would leave a labeling
+    // that some expansion still improves. Try them all: 3 segments times
+    // 2^8 subsets of the zone switching to each.
+    constexpr std::size_t kZone = 8;
+    for (unsigned seed = 1; seed <= 6; ++seed) {
+        const CutProblem problem = makeTinyProblem(kZone, 3, seed);
+        const BoundaryCutResult result = problem.run();
+        ASSERT_EQ(result.statistics.zones[0].resolution, ZoneResolution::AlphaExpansion);
+        ASSERT_TRUE(result.statistics.zones[0].converged);
+        const double energy = referenceEnergy(problem, result.labels);
+        for (std::int32_t alpha = 0; alpha < 3; ++alpha) {
+            for (unsigned subset = 1; subset < (1u << kZone); ++subset) {
+                std::vector<std::int32_t> moved = result.labels;
+                for (std::size_t p = 0; p < kZone; ++p) {
+                    if (subset & (1u << p)) moved[p] = alpha;
+                }
+                EXPECT_GE(referenceEnergy(problem, moved), energy - 1e-9)
+                    << "seed " << seed << ", alpha " << alpha << ", subset " << subset;
+            }
+        }
+    }
+}
+
 TEST(BoundaryCut, OneSegmentZoneTakesIt)
 {
     CutProblem problem = makeTwoPieces();
