@@ -368,6 +368,26 @@ TEST(CommandSegment, ReportIsConsistentWithThePly)
     EXPECT_EQ(json["unlabeled_before_cut"].get<std::size_t>(), cube.cloud.size() - reached);
     EXPECT_EQ(json["unlabeled_after_cut"], 0);
     EXPECT_EQ(json["cut"]["new_segments"], 0);
+    // One entry a zone; together they hold every point the fronts left,
+    // and the cut gave each zone's first point one of its rim's segments.
+    const nlohmann::json& zones = json["cut"]["zone_details"];
+    ASSERT_EQ(zones.size(), json["cut"]["zones"].get<std::size_t>());
+    std::size_t zonePoints = 0;
+    for (const nlohmann::json& zone : zones) {
+        zonePoints += zone["points"].get<std::size_t>();
+        const std::string resolution = zone["resolution"];
+        EXPECT_TRUE(resolution == "single-segment" || resolution == "min-cut" || resolution == "alpha-expansion")
+            << resolution;
+        EXPECT_EQ(zone["max_flows"].get<int>() > 0, resolution != "single-segment") << resolution;
+        EXPECT_TRUE(zone["converged"].get<bool>());
+        EXPECT_FALSE(zone["touching_segments"].empty());
+        EXPECT_GE(zone["cost"].get<double>(), 0.0);
+        const auto first = zone["first_point"].get<std::size_t>();
+        ASSERT_LT(first, cube.cloud.size());
+        const std::vector<std::int32_t> rim = zone["touching_segments"];
+        EXPECT_NE(std::find(rim.begin(), rim.end(), labels[first]), rim.end()) << first;
+    }
+    EXPECT_EQ(zonePoints, json["unlabeled_before_cut"].get<std::size_t>());
     for (const char* stage : {"geometry", "seeds", "grid", "evolution", "cut"}) {
         EXPECT_GE(json["seconds"][stage].get<double>(), 0.0) << stage;
     }

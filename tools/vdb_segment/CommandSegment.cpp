@@ -108,8 +108,8 @@ Command addSegmentCommand(CLI::App& tool)
                         "Also write each front's region surface as DIR/front_<k>.obj")
         ->type_name("DIR");
     command->add_option("--report", args->outputs.report,
-                        "Also write a JSON report: segments, seeds, stop reasons, stage times, "
-                        "peak memory, parameters")
+                        "Also write a JSON report: segments, seeds, stop reasons, the cut's zones, "
+                        "stage times, peak memory, parameters (docs/segmentation.md)")
         ->type_name("OUT.json");
     command->add_flag("--ascii", args->outputs.ascii, "Write an ASCII PLY instead of binary");
     addReadOptions(*command, args->read);

@@ -91,11 +91,27 @@ nlohmann::ordered_json segmentationReport(const std::filesystem::path& input,
     report["unlabeled_after_cut"] = result.cutStatistics.unlabeledAfter;
 
     const BoundaryCutStatistics& cut = result.cutStatistics;
+    nlohmann::ordered_json zones = nlohmann::ordered_json::array();
+    for (const BoundaryZone& zone : cut.zones) {
+        // Zones are numbered in the worked-on points; workingPoints is
+        // ascending, so the lowest of them stays the zone's lowest input index.
+        const std::uint32_t first =
+            result.workingPoints.empty() ? zone.firstPoint : result.workingPoints[zone.firstPoint];
+        zones.push_back({{"first_point", first},
+                         {"points", zone.pointCount},
+                         {"touching_segments", zone.touchingSegments},
+                         {"resolution", zoneResolutionName(zone.resolution)},
+                         {"max_flows", zone.maxFlows},
+                         {"expansion_cycles", zone.expansionCycles},
+                         {"converged", zone.converged},
+                         {"cost", zone.cutCost}});
+    }
     report["cut"] = {{"zones", cut.zones.size()},
                      {"zones_by_touching_segments", cut.zonesByTouchingCount},
                      {"total_cost", cut.totalCutCost},
                      {"mean_normal_deviation", cut.meanNormalDeviation},
-                     {"new_segments", cut.newSegments}};
+                     {"new_segments", cut.newSegments},
+                     {"zone_details", zones}};
     const FrontStatistics& evolution = result.frontStatistics;
     report["evolution"] = {
         {"steps", evolution.steps},
