@@ -535,7 +535,9 @@ BandSummary FrontPropagator::Impl::trimBand(Front& front, std::int32_t index, in
             for (std::size_t n = range.begin(); n < range.end(); ++n) {
                 levelset::FloatLeaf& leaf = leaves.leaf(n);
                 const auto* ownerLeaf = owners->tree().probeConstLeaf(leaf.origin());
-                const auto* curvatureLeaf = curvature->tree().probeConstLeaf(leaf.origin());
+                // m and M over the band are the Band law's only: the other
+                // laws read a fixed speed grid.
+                const auto* curvatureLeaf = speed ? nullptr : curvature->tree().probeConstLeaf(leaf.origin());
                 const float* values = leaves.values(n, input);
                 float* phi = leaf.buffer().data();
                 for (auto voxel = leaf.getValueMask().beginOn(); voxel; ++voxel) {
