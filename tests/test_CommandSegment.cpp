@@ -311,6 +311,48 @@ TEST(CommandSegment, EveryFormOfSeedNamesTheSamePoints)
     EXPECT_EQ(points.size(), 4u);
 }
 
+TEST(CommandSegment, WarnsOfASeedWhoseFrontNeverLeftItsStart)
+{
+    // A seed on a corner of the cube, with front starts off: its front is
+    // in the corner's crease zone from the first step and stalls there.
+    const test::TempDir dir;
+    const Shape cube = writeShape(dir, "cube", 8000);
+    Eigen::Vector3f corner = cube.cloud.positions[0];
+    for (const Eigen::Vector3f& p : cube.cloud.positions) corner = corner.cwiseMax(p);
+    std::uint32_t cornerPoint = 0;
+    for (std::uint32_t i = 0; i < cube.cloud.size(); ++i) {
+        if ((cube.cloud.positions[i] - corner).norm() < (cube.cloud.positions[cornerPoint] - corner).norm()) {
+            cornerPoint = i;
+        }
+    }
+    std::vector<std::uint32_t> seeds = truePartSeeds(cube.cloud);
+    seeds[0] = cornerPoint;
+    std::string list;
+    for (std::uint32_t seed : seeds) list += (list.empty() ? "" : ",") + std::to_string(seed);
+    const auto report = dir.file("parts.json");
+    const auto run = runCli({"segment", cube.path.string(), "-o", dir.file("parts.ply").string(), "--seeds",
+                             list, "--seed-start-reach", "0", "--report", report.string()});
+    ASSERT_EQ(run.exitCode, 0) << run.err;
+    const nlohmann::json json = readJson(report);
+    ASSERT_EQ(json["segments"][0]["stop_reason"], "stalled");
+    const nlohmann::json& warnings = json["warnings"];
+    ASSERT_EQ(warnings.size(), 1u) << warnings.dump();
+    const std::string warning = warnings[0];
+    EXPECT_EQ(warning.rfind("segment 0 (seed --seeds", 0), 0u) << warning;
+    EXPECT_NE(warning.find("point " + std::to_string(cornerPoint) + " "), std::string::npos) << warning;
+    EXPECT_NE(run.err.find("vdb_segment segment: warning: " + warning + "\n"), std::string::npos) << run.err;
+
+    // Seeded on the faces, no front stalls at its start: no warning.
+    const auto quietReport = dir.file("faces.json");
+    std::string faces;
+    for (std::uint32_t seed : truePartSeeds(cube.cloud)) faces += (faces.empty() ? "" : ",") + std::to_string(seed);
+    const auto clean = runCli({"segment", cube.path.string(), "-o", dir.file("faces.ply").string(), "--seeds",
+                               faces, "--report", quietReport.string()});
+    ASSERT_EQ(clean.exitCode, 0) << clean.err;
+    EXPECT_TRUE(readJson(quietReport)["warnings"].empty());
+    EXPECT_EQ(clean.err.find("warning"), std::string::npos) << clean.err;
+}
+
 TEST(CommandSegment, ReportIsConsistentWithThePly)
 {
     const test::TempDir dir;

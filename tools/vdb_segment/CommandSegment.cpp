@@ -10,6 +10,7 @@
 #include <vdbseg/ReadPointCloud.h>
 #include <vdbseg/Segmentation.h>
 
+#include <cstdio>
 #include <filesystem>
 #include <memory>
 #include <string>
@@ -63,7 +64,12 @@ void runSegment(const SegmentArguments& args)
         writeSegmentationOutputs(args.outputs, args.input, cloud, result, args.segmentation,
                                  args.geometry, snapshots);
     }
-    if (!args.run.quiet) printSegmentationSummary(result, cloud.size());
+    if (!args.run.quiet) {
+        printSegmentationSummary(result, cloud.size());
+        for (const std::string& warning : stalledFrontWarnings(cloud.positions, result, options.fronts.stopWindow)) {
+            std::fprintf(stderr, "vdb_segment segment: warning: %s\n", warning.c_str());
+        }
+    }
 }
 
 } // namespace

@@ -38,6 +38,29 @@ std::size_t countLabel(const std::vector<std::int32_t>& labels, std::int32_t lab
 
 } // namespace
 
+std::vector<std::string> stalledFrontWarnings(const std::vector<Eigen::Vector3f>& positions,
+                                              const SegmentationResult& result, int stopWindow)
+{
+    std::vector<std::string> warnings;
+    for (std::size_t k = 0; k < result.seeds.size(); ++k) {
+        const FrontReport& front = result.frontReports[k];
+        if (front.reason != FrontStop::Stalled || front.steps > stopWindow) continue;
+        const Seed& seed = result.seeds[k];
+        const Eigen::Vector3f& p = positions[seed.point];
+        char text[512];
+        std::snprintf(text, sizeof text,
+                      "segment %zu (seed %s, point %u at %g %g %g): its front stalled where it "
+                      "started, in a crease zone (curvature measure %.3g at the seed) with no faster "
+                      "point within --seed-start-reach; the cut alone gave it its %zu points. Seed a "
+                      "flatter spot of that part, if it has one",
+                      k, seed.origin.c_str(), seed.point, double(p.x()), double(p.y()), double(p.z()),
+                      double(result.speedCurvature[seed.point]),
+                      countLabel(result.labels, static_cast<std::int32_t>(k)));
+        warnings.emplace_back(text);
+    }
+    return warnings;
+}
+
 nlohmann::ordered_json segmentationReport(const std::filesystem::path& input,
                                           const std::vector<Eigen::Vector3f>& positions,
                                           const SegmentationResult& result,
@@ -112,6 +135,7 @@ nlohmann::ordered_json segmentationReport(const std::filesystem::path& input,
                      {"mean_normal_deviation", cut.meanNormalDeviation},
                      {"new_segments", cut.newSegments},
                      {"zone_details", zones}};
+    report["warnings"] = stalledFrontWarnings(positions, result, segmentation.resolve().fronts.stopWindow);
     const FrontStatistics& evolution = result.frontStatistics;
     report["evolution"] = {
         {"steps", evolution.steps},

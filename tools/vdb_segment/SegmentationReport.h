@@ -13,6 +13,7 @@
 #include <cstddef>
 #include <filesystem>
 #include <optional>
+#include <string>
 #include <vector>
 
 namespace vdbseg::cli {
@@ -20,10 +21,19 @@ namespace vdbseg::cli {
 /// @brief Peak resident memory of this process so far (bytes; 0 if unknown).
 std::size_t peakMemoryBytes();
 
+/// @brief One sentence per segment whose front never left where it started:
+///        slow from its first step, it stopped when the stop window ran out
+///        (after FrontOptions::stopWindow steps or fewer), so the cut alone
+///        decided the segment's points. Its seed lies in a crease zone with no
+///        faster point within the front-start reach; each sentence names the
+///        seed and says what to do.
+std::vector<std::string> stalledFrontWarnings(const std::vector<Eigen::Vector3f>& positions,
+                                              const SegmentationResult& result, int stopWindow);
+
 /// @brief The report as JSON: per segment its seed, where its front started,
 ///        points, steps and stop reason; unlabeled points before and after
-///        the cut; the cut's zones; stage seconds; peak memory; every
-///        parameter.
+///        the cut; the cut's zones; stalledFrontWarnings(); stage seconds;
+///        peak memory; every parameter.
 /// @param positions  the N points of the segmented cloud
 nlohmann::ordered_json segmentationReport(const std::filesystem::path& input,
                                           const std::vector<Eigen::Vector3f>& positions,
