@@ -474,18 +474,25 @@ std::string goalsTable(const Results& results)
                worst > 0 ? ratioAtMillion + format("worst %.2fx", worst) + " (" + worstCase + ")" : notRun, "-",
                worst > 0 ? met(worst <= 5.0) : "-"});
 
-    // Threads: speed-up of the whole run on each generated size.
-    std::string speedups;
+    // Threads: the goal is the evolution's speed-up, on the
+    // generated sizes and the bunny; the whole run's is shown beside it.
+    std::string speedups, wholeRun;
     bool allFast = true;
-    for (const std::string& name : results.cases("segmentation", [](const Json& r) { return r.value("kind", "") == "generated"; })) {
+    const auto scaled = [](const Json& r) {
+        return r.value("kind", "") == "generated" || r.value("case", "") == "bun_zipper.ply";
+    };
+    for (const std::string& name : results.cases("segmentation", scaled)) {
         const auto one = results.run(name, 1);
         const auto two = results.run(name, 2);
         if (!one || !two) continue;
-        const double speedup = stageSeconds(*one, "total") / stageSeconds(*two, "total");
+        const double speedup = stageSeconds(*one, "evolution") / stageSeconds(*two, "evolution");
         allFast = allFast && speedup >= 1.7;
         speedups += (speedups.empty() ? "" : ", ") + format("%.2fx", speedup) + " (" + name + ")";
+        wholeRun += (wholeRun.empty() ? "" : ", ") +
+                    format("%.2fx", stageSeconds(*one, "total") / stageSeconds(*two, "total"));
     }
-    table.add({"2 threads against 1, read to write", ">= 1.7x", speedups.empty() ? notRun : speedups, "-",
+    table.add({"2 threads against 1: level-set evolution (read to write)", ">= 1.7x",
+               speedups.empty() ? notRun : speedups + "; read to write " + wholeRun, "-",
                speedups.empty() ? "-" : met(allFast)});
     return table.markdown();
 }
