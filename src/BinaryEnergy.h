@@ -21,6 +21,7 @@ namespace vdbseg::detail {
 class BinaryEnergy
 {
 public:
+    /// Two variables a pairwise term may join (p != q).
     struct Pair
     {
         std::uint32_t p, q;

@@ -623,6 +623,7 @@ void FrontPropagator::Impl::updateStopState(Front& front, const FrontierSummary&
 {
     FrontReport& report = front.report;
     front.slowTime = frontier.speed < options.stopSpeed ? front.slowTime + dt : 0.f;
+    report.moved = report.moved || frontier.speed >= options.stopSpeed;
     front.quietTime = claimed == 0 ? front.quietTime + dt : 0.f;
     // A sum of steps against a product: the tolerance keeps rounding from
     // adding a step to the window when F_A is not a power of two.

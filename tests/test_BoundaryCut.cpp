@@ -491,8 +491,8 @@ TEST(BoundaryCut, AlphaExpansionIsWithinItsBoundOnTinyGraphs)
 TEST(BoundaryCut, AlphaExpansionEndsWhereNoExpansionLowersTheEnergy)
 {
     // Every move reuses the zone's flow graph with new capacities: a term
-    // or a residual left over from an earlier move would leave a labeling
-    // that some expansion still improves. Try them all: 3 segments times
+    // left over from an earlier move would leave a labeling that some
+    // expansion still improves. Try them all: 3 segments times
     // 2^8 subsets of the zone switching to each.
     constexpr std::size_t kZone = 8;
     for (unsigned seed = 1; seed <= 6; ++seed) {

@@ -326,9 +326,9 @@ TEST(CommandSegment, WarnsOfASeedWhoseFrontNeverLeftItsStart)
         }
     }
     std::vector<std::uint32_t> seeds = truePartSeeds(cube.cloud);
+    const std::string faces = joined(seeds);
     seeds[0] = cornerPoint;
-    std::string list;
-    for (std::uint32_t seed : seeds) list += (list.empty() ? "" : ",") + std::to_string(seed);
+    const std::string list = joined(seeds);
     const auto report = dir.file("parts.json");
     const auto run = runCli({"segment", cube.path.string(), "-o", dir.file("parts.ply").string(), "--seeds",
                              list, "--seed-start-reach", "0", "--report", report.string()});
@@ -340,12 +340,11 @@ TEST(CommandSegment, WarnsOfASeedWhoseFrontNeverLeftItsStart)
     const std::string warning = warnings[0];
     EXPECT_EQ(warning.rfind("segment 0 (seed --seeds", 0), 0u) << warning;
     EXPECT_NE(warning.find("point " + std::to_string(cornerPoint) + " "), std::string::npos) << warning;
+    EXPECT_NE(warning.find("front starts are off (--seed-start-reach 0)"), std::string::npos) << warning;
     EXPECT_NE(run.err.find("vdb_segment segment: warning: " + warning + "\n"), std::string::npos) << run.err;
 
     // Seeded on the faces, no front stalls at its start: no warning.
     const auto quietReport = dir.file("faces.json");
-    std::string faces;
-    for (std::uint32_t seed : truePartSeeds(cube.cloud)) faces += (faces.empty() ? "" : ",") + std::to_string(seed);
     const auto clean = runCli({"segment", cube.path.string(), "-o", dir.file("faces.ply").string(), "--seeds",
                                faces, "--report", quietReport.string()});
     ASSERT_EQ(clean.exitCode, 0) << clean.err;
@@ -473,6 +472,30 @@ TEST(CommandSegment, WorkingPointsSegmentADenseCloudOnASubsetAndLabelEveryPoint)
         EXPECT_EQ(segment["seed"]["index"].get<std::uint32_t>(), seeds[k]) << k;
     }
     EXPECT_EQ(sum, cube.cloud.size());
+    // The cut's zones are of the worked-on points; each names an input
+    // point, which the cut gave one of the zone's rim segments.
+    std::size_t zonePoints = 0;
+    for (const nlohmann::json& zone : json["cut"]["zone_details"]) {
+        zonePoints += zone["points"].get<std::size_t>();
+        const auto first = zone["first_point"].get<std::size_t>();
+        ASSERT_LT(first, cube.cloud.size());
+        const std::vector<std::int32_t> rim = zone["touching_segments"];
+        EXPECT_NE(std::find(rim.begin(), rim.end(), labels[first]), rim.end()) << first;
+    }
+    EXPECT_GT(zonePoints, 0u);
+    EXPECT_LT(zonePoints, json["working_points"].get<std::size_t>());
+
+    // Left unlabeled, each zone's first point is one the fronts missed.
+    const test::TempDir keptDir;
+    const auto [kept, keptSeeds, keptOutput, keptReport, keptRun] =
+        segmentCube(keptDir, 12000, {"--working-points", "3000", "--keep-unlabeled"});
+    ASSERT_EQ(keptRun.exitCode, 0) << keptRun.err;
+    const std::vector<std::int32_t> keptLabels = readPointCloud(keptOutput).intAttributes.at("label");
+    const nlohmann::json keptZones = readJson(keptReport)["cut"]["zone_details"];
+    ASSERT_FALSE(keptZones.empty());
+    for (const nlohmann::json& zone : keptZones) {
+        EXPECT_EQ(keptLabels[zone["first_point"].get<std::size_t>()], -1) << zone.dump();
+    }
     // 0.030 measured: a 3000-point cube segmented directly scores 0.017, and
     // the nearest-member labels place each boundary to within the subset's
     // spacing (twice the cloud's here).

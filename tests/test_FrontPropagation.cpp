@@ -239,6 +239,7 @@ TEST(FrontPropagation, FrontStopsAtAHighCurvatureStripe)
     engine.addSeed(Eigen::Vector3f(-0.5f, 0.f, 0.f));
     engine.run();
     EXPECT_EQ(engine.reports()[0].reason, FrontStop::Stalled);
+    EXPECT_TRUE(engine.reports()[0].moved);
     const std::vector<std::int32_t> labels = engine.labelPoints(scene.points);
     for (std::size_t p = 0; p < scene.points.size(); ++p) {
         const float x = scene.points[p].x();
@@ -248,6 +249,30 @@ TEST(FrontPropagation, FrontStopsAtAHighCurvatureStripe)
             EXPECT_EQ(labels[p], -1) << "x = " << x;
         }
     }
+}
+
+TEST(FrontPropagation, AFrontSeededInAZeroSpeedZoneNeverMoves)
+{
+    // The stripe of FrontStopsAtAHighCurvatureStripe, 0.2 wide: a front
+    // started in its middle stalls where it started, while one started on
+    // the flat stalls at the stripe after it moved (alone, so the steps
+    // lengthen as it slows: its stop window runs out in fewer steps).
+    const float h = 0.02f;
+    const Scene scene = flatScene(h, [](const Eigen::Vector3f& p) {
+        return (p.x() > 0.1f && p.x() < 0.3f) ? 1.f : 0.f;
+    });
+    FrontPropagator engine(scene.shell, scene.field, FrontOptions{});
+    engine.addSeed(Eigen::Vector3f(0.2f, 0.f, 0.f));
+    engine.addSeed(Eigen::Vector3f(-0.5f, 0.f, 0.f));
+    engine.run();
+    const FrontReport& inside = engine.reports()[0];
+    const FrontReport& flat = engine.reports()[1];
+    EXPECT_EQ(inside.reason, FrontStop::Stalled);
+    EXPECT_FALSE(inside.moved);
+    EXPECT_LE(inside.steps, FrontOptions{}.stopWindow);
+    EXPECT_EQ(flat.reason, FrontStop::Stalled);
+    EXPECT_TRUE(flat.moved);
+    EXPECT_GT(flat.steps, inside.steps);
 }
 
 /// Labels and owner grid of three fronts on the ramp field with @a threads.

@@ -92,6 +92,9 @@ struct FrontReport
     float time = 0.f;              ///< engine time when it stopped
     std::size_t ownedVoxels = 0;   ///< shell voxels it owns
     std::size_t bandVoxels = 0;    ///< active voxels of its narrow band at the end
+    /// Whether its zero crossing ever moved at the stop speed or faster; a
+    /// front that stops without is one that never left where it started.
+    bool moved = false;
 };
 
 /// @brief Totals of a run, for reports and benchmarks.

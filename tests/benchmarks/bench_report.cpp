@@ -484,14 +484,14 @@ std::string goalsTable(const Results& results)
     for (const std::string& name : results.cases("segmentation", scaled)) {
         const auto one = results.run(name, 1);
         const auto two = results.run(name, 2);
-        if (!one || !two) continue;
+        if (!one || !two || stageSeconds(*two, "evolution") <= 0 || stageSeconds(*two, "total") <= 0) continue;
         const double speedup = stageSeconds(*one, "evolution") / stageSeconds(*two, "evolution");
         allFast = allFast && speedup >= 1.7;
         speedups += (speedups.empty() ? "" : ", ") + format("%.2fx", speedup) + " (" + name + ")";
         wholeRun += (wholeRun.empty() ? "" : ", ") +
                     format("%.2fx", stageSeconds(*one, "total") / stageSeconds(*two, "total"));
     }
-    table.add({"2 threads against 1: level-set evolution (read to write)", ">= 1.7x",
+    table.add({"2 threads against 1, level-set evolution", ">= 1.7x",
                speedups.empty() ? notRun : speedups + "; read to write " + wholeRun, "-",
                speedups.empty() ? "-" : met(allFast)});
     return table.markdown();

@@ -66,7 +66,7 @@ void runSegment(const SegmentArguments& args)
     }
     if (!args.run.quiet) {
         printSegmentationSummary(result, cloud.size());
-        for (const std::string& warning : stalledFrontWarnings(cloud.positions, result, options.fronts.stopWindow)) {
+        for (const std::string& warning : stalledFrontWarnings(cloud.positions, result, options)) {
             std::fprintf(stderr, "vdb_segment segment: warning: %s\n", warning.c_str());
         }
     }

@@ -1,10 +1,12 @@
 #include "HeapSettings.h"
 
+#include <cstdint>
+#include <cstdlib> // first: a C library header defines __GLIBC__
+
+#ifdef __GLIBC__
 #include <malloc.h>
 #include <sys/mman.h>
-
-#include <cstdint>
-#include <cstdlib>
+#endif
 
 namespace vdbseg::cli {
 
@@ -27,6 +29,7 @@ constexpr std::uintptr_t kHugePage = std::uintptr_t(2) * kMiB;
 
 void configureHeap()
 {
+#ifdef __GLIBC__
     mallopt(M_MMAP_THRESHOLD, kMmapThreshold);
     mallopt(M_TRIM_THRESHOLD, kTrimThreshold);
     mallopt(M_TOP_PAD, kTopPad);
@@ -40,6 +43,7 @@ void configureHeap()
     const std::uintptr_t end = (first + kHugePageReserve) & ~(kHugePage - 1);
     if (end > begin) madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
     std::free(block);
+#endif
 }
 
 } // namespace vdbseg::cli

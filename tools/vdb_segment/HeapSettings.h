@@ -13,7 +13,7 @@ namespace vdbseg::cli {
 /// faulted in again, one 4 KiB page at a time, by the next stage. Call it
 /// once, first thing in main(): the library itself leaves the heap to its
 /// host program. Does nothing that can fail visibly: where a setting is
-/// refused, malloc keeps its default.
+/// refused, malloc keeps its default; without glibc it does nothing.
 void configureHeap();
 
 } // namespace vdbseg::cli

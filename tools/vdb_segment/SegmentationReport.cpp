@@ -11,6 +11,7 @@
 #include <cstring>
 #include <fstream>
 #include <map>
+#include <sstream>
 #include <string>
 
 #include <unistd.h>
@@ -39,24 +40,30 @@ std::size_t countLabel(const std::vector<std::int32_t>& labels, std::int32_t lab
 } // namespace
 
 std::vector<std::string> stalledFrontWarnings(const std::vector<Eigen::Vector3f>& positions,
-                                              const SegmentationResult& result, int stopWindow)
+                                              const SegmentationResult& result,
+                                              const SegmentationOptions& options)
 {
+    // Why the front did not start elsewhere (Segmentation.h, seedStartReach).
+    const std::string startClause =
+        options.fronts.law.normalization == SpeedNormalization::Band
+            ? "front starts do not apply to the band speed law"
+        : options.seedStartReach <= 0.f ? "front starts are off (--seed-start-reach 0)"
+                                        : "no point of half speed lies within --seed-start-reach";
     std::vector<std::string> warnings;
     for (std::size_t k = 0; k < result.seeds.size(); ++k) {
         const FrontReport& front = result.frontReports[k];
-        if (front.reason != FrontStop::Stalled || front.steps > stopWindow) continue;
+        if (front.reason != FrontStop::Stalled || front.moved) continue;
         const Seed& seed = result.seeds[k];
         const Eigen::Vector3f& p = positions[seed.point];
-        char text[512];
-        std::snprintf(text, sizeof text,
-                      "segment %zu (seed %s, point %u at %g %g %g): its front stalled where it "
-                      "started, in a crease zone (curvature measure %.3g at the seed) with no faster "
-                      "point within --seed-start-reach; the cut alone gave it its %zu points. Seed a "
-                      "flatter spot of that part, if it has one",
-                      k, seed.origin.c_str(), seed.point, double(p.x()), double(p.y()), double(p.z()),
-                      double(result.speedCurvature[seed.point]),
-                      countLabel(result.labels, static_cast<std::int32_t>(k)));
-        warnings.emplace_back(text);
+        const auto label = static_cast<std::int32_t>(k);
+        std::ostringstream text;
+        text << "segment " << k << " (seed " << seed.origin << ", point " << seed.point << " at " << p.x()
+             << ' ' << p.y() << ' ' << p.z() << ") never left where it started: its seed lies in a crease "
+             << "zone (curvature measure " << result.speedCurvature[seed.point] << " there) and "
+             << startClause << "; it ends with " << countLabel(result.labels, label) << " points, "
+             << countLabel(result.frontLabels, label) << " of them reached by its front. Seed a flatter "
+             << "spot of that part, if it has one";
+        warnings.push_back(text.str());
     }
     return warnings;
 }
@@ -135,7 +142,7 @@ nlohmann::ordered_json segmentationReport(const std::filesystem::path& input,
                      {"mean_normal_deviation", cut.meanNormalDeviation},
                      {"new_segments", cut.newSegments},
                      {"zone_details", zones}};
-    report["warnings"] = stalledFrontWarnings(positions, result, segmentation.resolve().fronts.stopWindow);
+    report["warnings"] = stalledFrontWarnings(positions, result, segmentation.resolve());
     const FrontStatistics& evolution = result.frontStatistics;
     report["evolution"] = {
         {"steps", evolution.steps},

@@ -22,13 +22,17 @@ namespace vdbseg::cli {
 std::size_t peakMemoryBytes();
 
 /// @brief One sentence per segment whose front never left where it started:
-///        slow from its first step, it stopped when the stop window ran out
-///        (after FrontOptions::stopWindow steps or fewer), so the cut alone
-///        decided the segment's points. Its seed lies in a crease zone with no
-///        faster point within the front-start reach; each sentence names the
-///        seed and says what to do.
+///        it stalled before its zero crossing ever moved at the stop speed
+///        (FrontReport::moved), so the cut alone decided the segment's
+///        points. Its seed lies in a crease zone that the front start did
+///        not leave; each sentence names the seed and says what to do.
+/// @param positions  the N points of the segmented cloud
+/// @param result     the run (seeds, front reports, labels, measure)
+/// @param options    the run's options (the front-start reach and speed law
+///                   the sentence names)
 std::vector<std::string> stalledFrontWarnings(const std::vector<Eigen::Vector3f>& positions,
-                                              const SegmentationResult& result, int stopWindow);
+                                              const SegmentationResult& result,
+                                              const SegmentationOptions& options);
 
 /// @brief The report as JSON: per segment its seed, where its front started,
 ///        points, steps and stop reason; unlabeled points before and after
