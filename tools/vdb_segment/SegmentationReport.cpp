@@ -108,6 +108,7 @@ nlohmann::ordered_json segmentationReport(const std::filesystem::path& input,
             segment["points_reached_by_front"] = countLabel(result.frontLabels, label);
             segment["steps"] = front.steps;
             segment["stop_reason"] = frontStopName(front.reason);
+            segment["front_moved"] = front.moved;
             segment["stop_time"] = front.time;
             segment["owned_voxels"] = front.ownedVoxels;
         } else {
