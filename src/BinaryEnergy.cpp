@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <limits>
 #include <string>
+#include <utility>
 
 namespace vdbseg::detail {
 
@@ -89,9 +90,10 @@ struct BinaryEnergy::FlowGraph
     double& capacity(std::size_t listedArc) { return graph[EdgeDescriptor(0, slotOf[listedArc])].capacity; }
 };
 
-BinaryEnergy::BinaryEnergy(std::size_t variables, const std::vector<Pair>& pairs)
-    : mCost0(variables, 0.0), mCost1(variables, 0.0), mPairs(pairs), mPairWeight(pairs.size(), 0.0),
-      mValue(variables, 0), mGraph(std::make_unique<FlowGraph>(variables, pairs))
+BinaryEnergy::BinaryEnergy(std::size_t variables, std::vector<Pair> pairs)
+    : mCost0(variables, 0.0), mCost1(variables, 0.0), mPairs(std::move(pairs)),
+      mPairWeight(mPairs.size(), 0.0), mValue(variables, 0),
+      mGraph(std::make_unique<FlowGraph>(variables, mPairs))
 {
 }
 
@@ -141,7 +143,9 @@ double BinaryEnergy::minimize()
         bg::get(&Properties::reverse, graph), bg::get(&VertexProperties::predecessor, graph),
         bg::get(&VertexProperties::color, graph), bg::get(&VertexProperties::distance, graph),
         bg::get(bg::vertex_index, graph), flow.source, flow.sink);
-    for (std::size_t p = 0; p < n; ++p) mValue[p] = graph[static_cast<Index>(p)].color == bg::black_color ? 0 : 1;
+    for (std::size_t p = 0; p < n; ++p) {
+        mValue[p] = graph[static_cast<Index>(p)].color == bg::black_color ? 0 : 1;
+    }
 
     std::fill(mCost0.begin(), mCost0.end(), 0.0);
     std::fill(mCost1.begin(), mCost1.end(), 0.0);

@@ -29,7 +29,7 @@ public:
 
     /// @param variables  number of variables x_0 .. x_(variables - 1)
     /// @param pairs      the pairs addPairwise() may name, by their index here
-    BinaryEnergy(std::size_t variables, const std::vector<Pair>& pairs);
+    BinaryEnergy(std::size_t variables, std::vector<Pair> pairs);
     ~BinaryEnergy();
     BinaryEnergy(const BinaryEnergy&) = delete;
     BinaryEnergy& operator=(const BinaryEnergy&) = delete;

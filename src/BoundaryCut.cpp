@@ -150,7 +150,7 @@ detail::BinaryEnergy binaryEnergyOn(const Zone& zone)
     std::vector<detail::BinaryEnergy::Pair> pairs;
     pairs.reserve(zone.links.size());
     for (const Zone::Link& link : zone.links) pairs.push_back({link.p, link.q});
-    return detail::BinaryEnergy(zone.size(), pairs);
+    return detail::BinaryEnergy(zone.size(), std::move(pairs));
 }
 
 /// Exact: x_p = 0 takes segment 0, x_p = 1 segment 1.

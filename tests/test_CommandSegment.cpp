@@ -336,7 +336,9 @@ TEST(CommandSegment, WarnsOfASeedWhoseFrontNeverLeftItsStart)
     const nlohmann::json json = readJson(report);
     ASSERT_EQ(json["segments"][0]["stop_reason"], "stalled");
     EXPECT_FALSE(json["segments"][0]["front_moved"].get<bool>());
-    for (std::size_t k = 1; k < seeds.size(); ++k) EXPECT_TRUE(json["segments"][k]["front_moved"].get<bool>()) << k;
+    for (std::size_t k = 1; k < seeds.size(); ++k) {
+        EXPECT_TRUE(json["segments"][k]["front_moved"].get<bool>()) << k;
+    }
     const nlohmann::json& warnings = json["warnings"];
     ASSERT_EQ(warnings.size(), 1u) << warnings.dump();
     const std::string warning = warnings[0];

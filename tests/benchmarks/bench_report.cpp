@@ -45,6 +45,9 @@
 
 namespace {
 
+/// The case name of the Stanford bunny scan, the one scan the goals name.
+const std::string kBunnyCase = "bun_zipper.ply";
+
 namespace fs = std::filesystem;
 using Json = nlohmann::ordered_json;
 
@@ -412,7 +415,7 @@ std::string goalsTable(const Results& results)
 
     // The bunny: the CLI's wall time from the showcase, read to write.
     const auto bunny = results.first("showcase", [](const Json& row) { return row.value("name", "") == "bunny"; });
-    const auto bunnyPcl = results.pclTutorial("bun_zipper.ply", "scan");
+    const auto bunnyPcl = results.pclTutorial(kBunnyCase, "scan");
     std::string pclBunny = "-";
     if (bunnyPcl) {
         pclBunny = seconds(bunnyPcl->at("seconds").value("total", 0.0)) + " s, " +
@@ -479,12 +482,14 @@ std::string goalsTable(const Results& results)
     std::string speedups, wholeRun;
     bool allFast = true;
     const auto scaled = [](const Json& r) {
-        return r.value("kind", "") == "generated" || r.value("case", "") == "bun_zipper.ply";
+        return r.value("kind", "") == "generated" || r.value("case", "") == kBunnyCase;
     };
     for (const std::string& name : results.cases("segmentation", scaled)) {
         const auto one = results.run(name, 1);
         const auto two = results.run(name, 2);
-        if (!one || !two || stageSeconds(*two, "evolution") <= 0 || stageSeconds(*two, "total") <= 0) continue;
+        if (!one || !two || stageSeconds(*two, "evolution") <= 0 || stageSeconds(*two, "total") <= 0) {
+            continue;
+        }
         const double speedup = stageSeconds(*one, "evolution") / stageSeconds(*two, "evolution");
         allFast = allFast && speedup >= 1.7;
         speedups += (speedups.empty() ? "" : ", ") + format("%.2fx", speedup) + " (" + name + ")";
@@ -686,7 +691,7 @@ std::string sweepTable(const Results& results)
             ++n;
         }
         const auto bunny = results.first("pcl_region_growing", [&](const Json& r) {
-            return r.value("case", "") == "bun_zipper.ply" && number(r, "smoothness_degrees") == smoothness &&
+            return r.value("case", "") == kBunnyCase && number(r, "smoothness_degrees") == smoothness &&
                    number(r, "curvature_threshold") == curvature;
         });
         const bool tutorial = smoothness == 3.0 && curvature == 1.0;
