@@ -170,65 +170,60 @@ struct FrontPropagator::Impl
     {
         const Impl& impl;
         const Front& front;
-        const FloatTree::LeafNodeType* leaf = nullptr;
+        const float* values = nullptr; ///< the leaf's speeds (or curvatures), or null
 
         /// Looks up the leaf that holds @a voxel (any voxel of it).
         void moveTo(const Coord& voxel)
         {
-            leaf = impl.speed ? impl.speed->tree().probeConstLeaf(voxel)
-                              : impl.curvature->tree().probeConstLeaf(voxel);
+            const FloatTree::LeafNodeType* leaf =
+                impl.speed ? impl.speed->tree().probeConstLeaf(voxel)
+                           : impl.curvature->tree().probeConstLeaf(voxel);
+            values = leaf ? leaf->buffer().data() : nullptr;
         }
         float operator()(Index i) const
         {
-            if (!leaf) return 0.f;
-            const float value = leaf->getValue(i);
-            return impl.speed ? value
-                              : normalizedSpeed(value, front.bandMin, front.bandMax, impl.options.law);
+            if (!values) return 0.f;
+            return impl.speed ? values[i]
+                              : normalizedSpeed(values[i], front.bandMin, front.bandMax, impl.options.law);
         }
     };
 
     /// The path-speed cap of a front at a voxel: the largest record among
     /// the voxel and its face neighbours that the front owns, or kNoRecord
-    /// where it owns none of them (ahead of the front: no cap). Reads the
-    /// voxel's own leaves directly: the accessors only for neighbours across
-    /// a leaf face.
+    /// where it owns none of them (ahead of the front: no cap).
     struct PathCapReader
     {
-        static_assert(openvdb::Int32Tree::LeafNodeType::LOG2DIM == 3 &&
-                          FloatTree::LeafNodeType::LOG2DIM == 3,
-                      "the offsets below assume 8^3 leaves");
-        openvdb::Int32Grid::ConstAccessor owners;
-        openvdb::FloatGrid::ConstAccessor records;
-        const openvdb::Int32Tree::LeafNodeType* ownerLeaf = nullptr;
-        const FloatTree::LeafNodeType* recordLeaf = nullptr;
+        openvdb::Int32Grid::ConstAccessor ownerAccessor;
+        openvdb::FloatGrid::ConstAccessor recordAccessor;
+        // Both grids have the shell's topology: a leaf is in both or neither.
+        levelset::NeighbourLeafValues<openvdb::Int32Tree> owners;
+        levelset::NeighbourLeafValues<FloatTree> records;
+        std::optional<Coord> current; ///< origin of the leaf looked up last
 
         PathCapReader(const openvdb::Int32Grid& ownerGrid, const openvdb::FloatGrid& recordGrid)
-            : owners(ownerGrid.getConstAccessor()), records(recordGrid.getConstAccessor())
+            : ownerAccessor(ownerGrid.getConstAccessor()), recordAccessor(recordGrid.getConstAccessor())
         {
         }
-        /// Looks up the leaves that hold @a voxel (any voxel of them).
+        /// Looks up the leaves around @a voxel (any voxel of its leaf);
+        /// nothing to do when they are the current ones.
         void moveTo(const Coord& voxel)
         {
-            ownerLeaf = owners.probeConstLeaf(voxel);
-            recordLeaf = records.probeConstLeaf(voxel);
+            const Coord origin = voxel & ~static_cast<openvdb::Int32>(FloatTree::LeafNodeType::DIM - 1);
+            if (current && origin == *current) return;
+            current = origin;
+            owners.moveTo(ownerAccessor, origin);
+            records.moveTo(recordAccessor, origin);
         }
-        /// The cap of front @a front at @a voxel, offset @a i in the current leaves.
-        float operator()(const Coord& voxel, Index i, std::int32_t front)
+        /// The cap of front @a front at offset @a i of the current leaf.
+        float operator()(Index i, std::int32_t front) const
         {
-            float cap = -1.f;
-            const bool leaves = ownerLeaf != nullptr && recordLeaf != nullptr;
-            if (leaves && ownerLeaf->getValue(i) == front) cap = recordLeaf->getValue(i);
-            const Index x = i >> 6, y = (i >> 3) & 7, z = i & 7;
-            const bool inLeaf[6] = {x > 0, x < 7, y > 0, y < 7, z > 0, z < 7};
-            constexpr int kStride[6] = {-64, 64, -8, 8, -1, 1}; // order of kFaceOffsets
-            for (int f = 0; f < 6; ++f) {
-                if (inLeaf[f]) {
-                    if (!leaves) continue; // a missing leaf holds no owned voxel
-                    const Index j = static_cast<Index>(static_cast<int>(i) + kStride[f]);
-                    if (ownerLeaf->getValue(j) == front) cap = std::max(cap, recordLeaf->getValue(j));
-                } else {
-                    const Coord next = voxel + levelset::kFaceOffsets[static_cast<std::size_t>(f)];
-                    if (owners.getValue(next) == front) cap = std::max(cap, records.getValue(next));
+            float cap = kNoRecord;
+            if (owners.values[0] && owners.values[0][i] == front) cap = records.values[0][i];
+            for (int face = 0; face < 6; ++face) {
+                const levelset::FaceNeighbourVoxel next = levelset::faceNeighbourVoxel(i, face);
+                const std::int32_t* owner = owners.values[next.slot];
+                if (owner && owner[next.offset] == front) {
+                    cap = std::max(cap, records.values[next.slot][next.offset]);
                 }
             }
             return cap;
@@ -390,13 +385,17 @@ void FrontPropagator::Impl::advect(Front& front, std::int32_t index, FrontierSum
                 float* result = leaves.values(n, 0);
                 speedOf.moveTo(leaf.origin());
                 if (pathCap) pathCap->moveTo(leaf.origin());
-                const auto* ownerLeaf =
-                    pathCap ? pathCap->ownerLeaf : owners->tree().probeConstLeaf(leaf.origin());
+                const std::int32_t* ownerValues = nullptr;
+                if (pathCap) {
+                    ownerValues = pathCap->owners.values[0];
+                } else if (const auto* ownerLeaf = owners->tree().probeConstLeaf(leaf.origin())) {
+                    ownerValues = ownerLeaf->buffer().data();
+                }
                 for (auto voxel = leaf.getValueMask().beginOn(); voxel; ++voxel) {
                     const Index i = voxel.pos();
                     const float value = phi[i];
                     float freeSpeed = speedOf(i);
-                    const std::int32_t owner = ownerLeaf ? ownerLeaf->getValue(i) : -1;
+                    const std::int32_t owner = ownerValues ? ownerValues[i] : -1;
                     const bool open = owner == -1 || owner == index;
                     const bool onFrontier = value > 0.f && value <= h;
                     // Whether a record of the path behind bounds this voxel's
@@ -405,7 +404,7 @@ void FrontPropagator::Impl::advect(Front& front, std::int32_t index, FrontierSum
                     // the frontier, where it tells blocked from stalled.
                     bool behind = !pathCap;
                     if (pathCap && value <= 1.5f * h && freeSpeed > 0.f && (open || onFrontier)) {
-                        const float record = (*pathCap)(leaf.offsetToGlobalCoord(i), i, index);
+                        const float record = (*pathCap)(i, index);
                         if (record != PathCapReader::kNoRecord) {
                             freeSpeed = std::min(freeSpeed, record);
                             behind = true;
@@ -535,31 +534,36 @@ BandSummary FrontPropagator::Impl::trimBand(Front& front, std::int32_t index, in
             for (std::size_t n = range.begin(); n < range.end(); ++n) {
                 levelset::FloatLeaf& leaf = leaves.leaf(n);
                 const auto* ownerLeaf = owners->tree().probeConstLeaf(leaf.origin());
+                const std::int32_t* ownerValues = ownerLeaf ? ownerLeaf->buffer().data() : nullptr;
                 // m and M over the band are the Band law's only: the other
                 // laws read a fixed speed grid.
                 const auto* curvatureLeaf = speed ? nullptr : curvature->tree().probeConstLeaf(leaf.origin());
+                const float* curvatures = curvatureLeaf ? curvatureLeaf->buffer().data() : nullptr;
                 const float* values = leaves.values(n, input);
                 float* phi = leaf.buffer().data();
-                for (auto voxel = leaf.getValueMask().beginOn(); voxel; ++voxel) {
+                auto& active = leaf.getValueMask();
+                for (auto voxel = active.beginOn(); voxel; ++voxel) {
                     const Index i = voxel.pos();
                     const float value = values[i];
                     ++partial.reinitVoxels;
                     if (value >= gamma) {
-                        leaf.setValueOff(i, gamma);
+                        phi[i] = gamma;
+                        active.setOff(i);
                         continue;
                     }
-                    phi[i] = value;
                     if (value <= -gamma) {
-                        leaf.setValueOff(i, -gamma);
+                        phi[i] = -gamma;
+                        active.setOff(i);
                     } else {
+                        phi[i] = value;
                         ++partial.keptVoxels;
                     }
-                    if (value > -gamma && curvatureLeaf) {
-                        const float c = curvatureLeaf->getValue(i);
+                    if (value > -gamma && curvatures) {
+                        const float c = curvatures[i];
                         partial.minCurvature = std::min(partial.minCurvature, c);
                         partial.maxCurvature = std::max(partial.maxCurvature, c);
                     }
-                    if (value <= 0.f && ownerLeaf && ownerLeaf->getValue(i) == -1) {
+                    if (value <= 0.f && ownerValues && ownerValues[i] == -1) {
                         partial.claims.push_back({leaf.offsetToGlobalCoord(i), value, index});
                     }
                 }
@@ -603,7 +607,7 @@ void FrontPropagator::Impl::applyClaims()
             speedOf.moveTo(all[i].voxel);
             pathCap.moveTo(all[i].voxel);
             const Index offset = FloatTree::LeafNodeType::coordToOffset(all[i].voxel);
-            const float record = pathCap(all[i].voxel, offset, all[i].front);
+            const float record = pathCap(offset, all[i].front);
             records.push_back(record == PathCapReader::kNoRecord ? speedOf(offset)
                                                                  : std::min(speedOf(offset), record));
         }

@@ -31,6 +31,54 @@ inline openvdb::Coord neighbourLeafOrigin(const openvdb::Coord& origin, std::siz
     return origin.offsetBy(step.x() * dim, step.y() * dim, step.z() * dim);
 }
 
+/// Where the face neighbour of an 8^3 leaf's voxel lies: in the leaf itself
+/// (slot 0) or in the neighbour leaf across that face (slot 1 + face), and
+/// its offset there.
+struct FaceNeighbourVoxel
+{
+    int slot;
+    openvdb::Index offset;
+};
+
+/// The face neighbour across face @a face (order of kFaceOffsets) of voxel
+/// offset @a i. With a constant @a face it folds to a compare and an add.
+inline FaceNeighbourVoxel faceNeighbourVoxel(openvdb::Index i, int face)
+{
+    static_assert(FloatLeaf::LOG2DIM == 3, "the strides below assume 8^3 leaves");
+    const int axis = face >> 1;
+    const bool plus = face & 1;
+    const openvdb::Index stride = axis == 0 ? 64 : axis == 1 ? 8 : 1;
+    const openvdb::Index coordinate = (i / stride) & 7;
+    if (plus ? coordinate < 7 : coordinate > 0) return {0, plus ? i + stride : i - stride};
+    return {1 + face, plus ? i - 7 * stride : i + 7 * stride};
+}
+
+/// The value buffers of the leaf of a tree that holds a voxel and of its six
+/// face neighbour leaves (slots as in FaceNeighbourVoxel; null where a leaf
+/// is missing), for passes that read a fixed-topology grid (the owners, the
+/// path records) around each voxel of a leaf. Reading the buffers directly
+/// skips the per-value check of OpenVDB's delayed loading and the tree
+/// descent an accessor needs across a leaf face.
+template <typename TreeT>
+struct NeighbourLeafValues
+{
+    using ValueType = typename TreeT::ValueType;
+    const ValueType* values[7] = {};
+
+    /// Looks up the leaves around @a voxel (any voxel of its leaf).
+    void moveTo(openvdb::tree::ValueAccessor<const TreeT>& accessor, const openvdb::Coord& voxel)
+    {
+        static_assert(TreeT::LeafNodeType::DIM == FloatLeaf::DIM, "leaves of one size");
+        const auto* leaf = accessor.probeConstLeaf(voxel);
+        values[0] = leaf ? leaf->buffer().data() : nullptr;
+        const openvdb::Coord origin = voxel & ~static_cast<openvdb::Int32>(FloatLeaf::DIM - 1);
+        for (std::size_t f = 0; f < 6; ++f) {
+            const auto* other = accessor.probeConstLeaf(neighbourLeafOrigin(origin, f));
+            values[f + 1] = other ? other->buffer().data() : nullptr;
+        }
+    }
+};
+
 class BandLeaves
 {
 public:
@@ -97,25 +145,13 @@ struct LeafView
     /// zero-flux boundary).
     void gather(openvdb::Index i, FaceNeighbours& out) const
     {
-        const openvdb::Index x = i >> 6, y = (i >> 3) & 7, z = i & 7;
-        read(x > 0, i - 64, 1, i + 448, out, 0);
-        read(x < 7, i + 64, 2, i - 448, out, 1);
-        read(y > 0, i - 8, 3, i + 56, out, 2);
-        read(y < 7, i + 8, 4, i - 56, out, 3);
-        read(z > 0, i - 1, 5, i + 7, out, 4);
-        read(z < 7, i + 1, 6, i - 7, out, 5);
-    }
-
-private:
-    void read(bool inLeaf, openvdb::Index own, int slot, openvdb::Index across,
-              FaceNeighbours& out, int face) const
-    {
-        const int source = inLeaf ? 0 : slot;
-        const openvdb::Index j = inLeaf ? own : across;
-        const FloatLeaf::NodeMaskType* mask = masks[source];
-        const bool on = mask != nullptr && mask->isOn(j);
-        out.present[face] = on;
-        out.value[face] = on ? values[source][j] : 0.f;
+        for (int face = 0; face < 6; ++face) {
+            const FaceNeighbourVoxel next = faceNeighbourVoxel(i, face);
+            const FloatLeaf::NodeMaskType* mask = masks[next.slot];
+            const bool on = mask != nullptr && mask->isOn(next.offset);
+            out.present[face] = on;
+            out.value[face] = on ? values[next.slot][next.offset] : 0.f;
+        }
     }
 };
 
