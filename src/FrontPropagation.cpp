@@ -11,8 +11,10 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_reduce.h>
+#include <tbb/parallel_sort.h>
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <deque>
 #include <limits>
@@ -587,39 +589,61 @@ void FrontPropagator::Impl::applyClaims()
     }
     // Sorting makes the outcome independent of how the band passes were
     // split over threads: per voxel, the most negative Phi, then the lowest
-    // front index, wins.
-    std::sort(all.begin(), all.end());
-    auto accessor = owners->getAccessor();
+    // front index, wins. No two claims are equal (a front claims a voxel
+    // once a step), so the parallel sort's order is the only one.
+    tbb::parallel_sort(all.begin(), all.end());
+    constexpr std::size_t kClaimGrain = 4096;
+    std::vector<std::uint8_t> wins(all.size());
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, all.size(), kClaimGrain),
+                      [&](const tbb::blocked_range<std::size_t>& range) {
+        auto accessor = owners->getConstAccessor();
+        for (std::size_t i = range.begin(); i < range.end(); ++i) {
+            wins[i] = (i == 0 || all[i].voxel != all[i - 1].voxel) &&
+                      accessor.getValue(all[i].voxel) == -1;
+        }
+    });
     std::vector<std::size_t> winners;
     for (std::size_t i = 0; i < all.size(); ++i) {
-        if (i > 0 && all[i].voxel == all[i - 1].voxel) continue;
-        if (accessor.getValue(all[i].voxel) != -1) continue;
-        winners.push_back(i);
+        if (wins[i]) winners.push_back(i);
     }
     // Path records come from the voxels owned before this step, so that the
-    // order of this step's claims does not matter.
-    std::vector<float> records;
+    // order of this step's claims does not matter: every record is read
+    // before any owner is written.
+    std::vector<float> records(pathSpeed ? winners.size() : 0);
     if (pathSpeed) {
-        PathCapReader pathCap(*owners, *pathSpeed);
-        for (std::size_t i : winners) {
-            const Front& front = fronts[static_cast<std::size_t>(all[i].front)];
-            SpeedLookup speedOf{*this, front};
-            speedOf.moveTo(all[i].voxel);
-            pathCap.moveTo(all[i].voxel);
-            const Index offset = FloatTree::LeafNodeType::coordToOffset(all[i].voxel);
-            const float record = pathCap(offset, all[i].front);
-            records.push_back(record == PathCapReader::kNoRecord ? speedOf(offset)
-                                                                 : std::min(speedOf(offset), record));
+        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, winners.size(), kClaimGrain),
+                          [&](const tbb::blocked_range<std::size_t>& range) {
+            PathCapReader pathCap(*owners, *pathSpeed);
+            for (std::size_t w = range.begin(); w < range.end(); ++w) {
+                const Claim& claim = all[winners[w]];
+                SpeedLookup speedOf{*this, fronts[static_cast<std::size_t>(claim.front)]};
+                speedOf.moveTo(claim.voxel);
+                pathCap.moveTo(claim.voxel);
+                const Index offset = FloatTree::LeafNodeType::coordToOffset(claim.voxel);
+                const float speed = speedOf(offset);
+                const float record = pathCap(offset, claim.front);
+                records[w] = record == PathCapReader::kNoRecord ? speed : std::min(speed, record);
+            }
+        });
+    }
+    // Each winner is a distinct shell voxel, and the owner and record grids
+    // have the shell's topology: the writes go to existing leaves, one
+    // value each, so they run concurrently without touching the tree.
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, winners.size(), kClaimGrain),
+                      [&](const tbb::blocked_range<std::size_t>& range) {
+        auto ownerAccessor = owners->getAccessor();
+        std::optional<openvdb::FloatGrid::Accessor> recordAccessor;
+        if (pathSpeed) recordAccessor.emplace(pathSpeed->getAccessor());
+        for (std::size_t w = range.begin(); w < range.end(); ++w) {
+            const Claim& claim = all[winners[w]];
+            const Index offset = FloatTree::LeafNodeType::coordToOffset(claim.voxel);
+            auto* ownerLeaf = ownerAccessor.probeLeaf(claim.voxel);
+            assert(ownerLeaf && ownerLeaf->isValueOn(offset));
+            ownerLeaf->buffer().data()[offset] = claim.front;
+            if (recordAccessor) recordAccessor->probeLeaf(claim.voxel)->buffer().data()[offset] = records[w];
         }
-    }
-    auto capWriter = pathSpeed ? std::optional<openvdb::FloatGrid::Accessor>(pathSpeed->getAccessor())
-                               : std::nullopt;
-    for (std::size_t w = 0; w < winners.size(); ++w) {
-        const Claim& claim = all[winners[w]];
-        accessor.setValue(claim.voxel, claim.front);
-        if (capWriter) capWriter->setValue(claim.voxel, records[w]);
-        ++fronts[static_cast<std::size_t>(claim.front)].report.ownedVoxels;
-    }
+    });
+    for (std::size_t i : winners) ++fronts[static_cast<std::size_t>(all[i].front)].report.ownedVoxels;
 }
 
 void FrontPropagator::Impl::updateStopState(Front& front, const FrontierSummary& frontier,
