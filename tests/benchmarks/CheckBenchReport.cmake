@@ -74,6 +74,30 @@ if(NOT stale EQUAL -1)
   message(FATAL_ERROR "a block kept its old text:\n${filled}")
 endif()
 
+# With the suite's scaling section, the thread goal is the median of its
+# rounds' ratios: evolution 6/3, 5/4 and 6/3.5 s give 2.00x, 1.25x and 1.71x
+# (median 1.71x, met), read to write 12/8, 10/8 and 12/6 s a median of
+# 1.50x; the speed section's single pair (2.00x) no longer decides.
+set(scaling "")
+foreach(run "1 6 12" "2 3 8" "1 5 10" "2 4 8" "1 6 12" "2 3.5 6")
+  separate_arguments(run)
+  list(GET run 0 threads)
+  list(GET run 1 evolution)
+  list(GET run 2 total)
+  string(APPEND scaling "{\"case\":\"creature 1000k\",\"kind\":\"generated\",\"threads\":${threads},\"seconds\":{\"evolution\":${evolution},\"total\":${total}}}\n")
+endforeach()
+file(WRITE "${WORK_DIR}/scaling.jsonl" "${scaling}")
+run_checked("${BENCH_REPORT}" collect -o "${WORK_DIR}/scaled.json" --set "date=2000-01-01"
+  --records "segmentation=${WORK_DIR}/segmentation.jsonl" --records "scaling=${WORK_DIR}/scaling.jsonl")
+file(WRITE "${WORK_DIR}/goals.md" "<!-- bench:goals -->\n<!-- /bench:goals -->\n")
+run_checked("${BENCH_REPORT}" tables --results "${WORK_DIR}/scaled.json" --doc "${WORK_DIR}/goals.md")
+file(READ "${WORK_DIR}/goals.md" goals)
+set(line "| 2 threads against 1, level-set evolution | >= 1.7x | 1.71x (creature 1000k, median of 3 rounds, 1.25-2.00x); read to write 1.50x | - | yes |")
+string(FIND "${goals}" "${line}" found)
+if(found EQUAL -1)
+  message(FATAL_ERROR "goals.md lacks the line\n  ${line}\nit reads:\n${goals}")
+endif()
+
 # A block the generator does not know is an error, and the page is left as it was.
 file(WRITE "${WORK_DIR}/unknown.md" "<!-- bench:nonsense -->\n<!-- /bench:nonsense -->\n")
 execute_process(COMMAND "${BENCH_REPORT}" tables --results "${WORK_DIR}/results.json" --doc "${WORK_DIR}/unknown.md"

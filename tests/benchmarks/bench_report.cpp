@@ -48,6 +48,16 @@ namespace {
 /// The case name of the Stanford bunny scan, the one scan the goals name.
 const std::string kBunnyCase = "bun_zipper.ply";
 
+/// The median of @a values (not empty); the mean of the middle two for an even count.
+double median(std::vector<double> values)
+{
+    const std::size_t middle = values.size() / 2;
+    std::nth_element(values.begin(), values.begin() + std::ptrdiff_t(middle), values.end());
+    const double upper = values[middle];
+    if (values.size() % 2 == 1) return upper;
+    return 0.5 * (upper + *std::max_element(values.begin(), values.begin() + std::ptrdiff_t(middle)));
+}
+
 namespace fs = std::filesystem;
 using Json = nlohmann::ordered_json;
 
@@ -479,22 +489,42 @@ std::string goalsTable(const Results& results)
 
     // Threads: the goal is the evolution's speed-up, on the
     // generated sizes and the bunny; the whole run's is shown beside it.
+    // The suite's scaling section runs each case in rounds of a 1-thread
+    // and a 2-thread process back to back, since this VM's speed drifts by
+    // up to 20% between runs minutes apart; each round gives a ratio, and
+    // the median is judged. Without that section, the speed section's
+    // single pair.
+    const char* section = results.rows("scaling").empty() ? "segmentation" : "scaling";
     std::string speedups, wholeRun;
     bool allFast = true;
     const auto scaled = [](const Json& r) {
         return r.value("kind", "") == "generated" || r.value("case", "") == kBunnyCase;
     };
-    for (const std::string& name : results.cases("segmentation", scaled)) {
-        const auto one = results.run(name, 1);
-        const auto two = results.run(name, 2);
-        if (!one || !two || stageSeconds(*two, "evolution") <= 0 || stageSeconds(*two, "total") <= 0) {
-            continue;
+    for (const std::string& name : results.cases(section, scaled)) {
+        const auto runsWith = [&](int threads) {
+            return results.rows(section, [&](const Json& r) {
+                return r.value("case", "") == name && r.value("threads", 0) == threads;
+            });
+        };
+        const std::vector<Json> ones = runsWith(1), twos = runsWith(2);
+        std::vector<double> evolution, total;
+        for (std::size_t round = 0; round < std::min(ones.size(), twos.size()); ++round) {
+            const Json &one = ones[round], &two = twos[round];
+            if (stageSeconds(two, "evolution") <= 0 || stageSeconds(two, "total") <= 0) continue;
+            evolution.push_back(stageSeconds(one, "evolution") / stageSeconds(two, "evolution"));
+            total.push_back(stageSeconds(one, "total") / stageSeconds(two, "total"));
         }
-        const double speedup = stageSeconds(*one, "evolution") / stageSeconds(*two, "evolution");
+        if (evolution.empty()) continue;
+        const double speedup = median(evolution);
         allFast = allFast && speedup >= 1.7;
-        speedups += (speedups.empty() ? "" : ", ") + format("%.2fx", speedup) + " (" + name + ")";
-        wholeRun += (wholeRun.empty() ? "" : ", ") +
-                    format("%.2fx", stageSeconds(*one, "total") / stageSeconds(*two, "total"));
+        std::string rounds;
+        if (evolution.size() > 1) {
+            const auto [low, high] = std::minmax_element(evolution.begin(), evolution.end());
+            rounds = ", median of " + std::to_string(evolution.size()) + " rounds, " +
+                     format("%.2f", *low) + format("-%.2fx", *high);
+        }
+        speedups += (speedups.empty() ? "" : ", ") + format("%.2fx", speedup) + " (" + name + rounds + ")";
+        wholeRun += (wholeRun.empty() ? "" : ", ") + format("%.2fx", median(total));
     }
     table.add({"2 threads against 1, level-set evolution", ">= 1.7x",
                speedups.empty() ? notRun : speedups + "; read to write " + wholeRun, "-",

@@ -16,6 +16,7 @@
 #   BENCH_QUALITY_POINTS  points of the quality clouds (50000)
 #   BENCH_PCL_SIZES       sizes PCL's region growing is timed on (BENCH_SIZES)
 #   BENCH_SHOWCASE_POINTS points of the generated showcase clouds (100000)
+#   BENCH_SCALING_ROUNDS  rounds of 1 and 2 threads for the thread goal (5)
 #   BENCH_SCANS           1: also the scans of the data folder; 0: not (1)
 #   BENCH_DOCS            1: update the docs and pictures; 0: records only (1)
 #   VDBSEG_DATA_DIR       the scans (../shared/data beside the checkout)
@@ -32,6 +33,7 @@ BENCH_SHAPE=${BENCH_SHAPE:-creature}
 BENCH_QUALITY_POINTS=${BENCH_QUALITY_POINTS:-50000}
 BENCH_PCL_SIZES=${BENCH_PCL_SIZES:-$BENCH_SIZES}
 BENCH_SHOWCASE_POINTS=${BENCH_SHOWCASE_POINTS:-100000}
+BENCH_SCALING_ROUNDS=${BENCH_SCALING_ROUNDS:-5}
 BENCH_SCANS=${BENCH_SCANS:-1}
 BENCH_DOCS=${BENCH_DOCS:-1}
 DATA_DIR=${VDBSEG_DATA_DIR:-../shared/data}
@@ -99,6 +101,27 @@ if [ ${#large_sizes[@]} -gt 0 ]; then
     --shape "$BENCH_SHAPE" --scan none --json "$BENCH_OUT/segmentation.jsonl" | tee -a "$BENCH_OUT/segmentation.md"
 fi
 
+section "thread scaling: bench_segmentation, rounds of 1 and 2 threads"
+# The goals table's thread row: each case runs in rounds of a 1-thread and a
+# 2-thread process back to back (the speed section above runs them minutes
+# apart, and this VM's speed drifts by up to 20% in that time); the report
+# judges the median of the rounds' ratios.
+: > "$BENCH_OUT/scaling.jsonl"
+scaling_pair() {
+  for threads in 1 2; do
+    run "$BENCH/bench_segmentation" "$@" --threads "$threads" --no-oracle \
+      --json "$BENCH_OUT/scaling.jsonl" > /dev/null
+  done
+}
+for _ in $(seq "$BENCH_SCALING_ROUNDS"); do
+  for size in "${small_sizes[@]}"; do
+    scaling_pair --sizes "$size" --shape "$BENCH_SHAPE" --scan none
+  done
+  if [ "$BENCH_SCANS" = 1 ] && [ -f "$DATA_DIR/bun_zipper.ply" ]; then
+    scaling_pair --sizes 0 --scan "$DATA_DIR/bun_zipper.ply:tests/benchmarks/bunny_seeds.txt"
+  fi
+done
+
 section "quality: bench_quality"
 run "$BENCH/bench_quality" --points "$BENCH_QUALITY_POINTS" --json "$BENCH_OUT/quality.jsonl" \
   | tee "$BENCH_OUT/quality.md"
@@ -142,7 +165,7 @@ showcase bracket "$SHOW/bracket_input.ply" "--up z --view 35,30" -- --auto-seeds
 
 section "results"
 records=()
-for section in segmentation quality pcl showcase; do
+for section in segmentation scaling quality pcl showcase; do
   key=$section
   [ "$section" = pcl ] && key=pcl_region_growing
   records+=(--records "$key=$BENCH_OUT/$section.jsonl")
