@@ -38,9 +38,16 @@ struct Claim
     float phi;
     std::int32_t front;
 
+    /// Leaf by leaf (the path records of a step's claims then read each
+    /// leaf's neighbourhood once), then voxel, Phi and front: every field
+    /// takes part, so claims that compare equal are identical.
     bool operator<(const Claim& other) const
     {
-        return std::tie(voxel, phi, front) < std::tie(other.voxel, other.phi, other.front);
+        const Coord leaf = voxel & ~static_cast<openvdb::Int32>(FloatTree::LeafNodeType::DIM - 1);
+        const Coord otherLeaf =
+            other.voxel & ~static_cast<openvdb::Int32>(FloatTree::LeafNodeType::DIM - 1);
+        return std::tie(leaf, voxel, phi, front) <
+               std::tie(otherLeaf, other.voxel, other.phi, other.front);
     }
 };
 
@@ -252,6 +259,11 @@ FrontPropagator::FrontPropagator(openvdb::MaskGrid::ConstPtr shell,
     validateFrontOptions(options);
     if (!shell || !curvature) throw ParameterError("FrontPropagator needs a shell and a field");
     if (!shell->hasUniformVoxels()) throw ParameterError("the shell must have uniform voxels");
+    // The band grows into shell leaves and the claims write into leaves of
+    // the shell's topology: a shell of active tiles would be skipped.
+    if (shell->tree().hasActiveTiles()) {
+        throw ParameterError("the shell must be voxelized (no active tiles; see buildShell)");
+    }
     if (shell->transform() != curvature->transform()) {
         throw ParameterError("the curvature field and the shell have different transforms");
     }
@@ -542,6 +554,8 @@ BandSummary FrontPropagator::Impl::trimBand(Front& front, std::int32_t index, in
                 const auto* curvatureLeaf = speed ? nullptr : curvature->tree().probeConstLeaf(leaf.origin());
                 const float* curvatures = curvatureLeaf ? curvatureLeaf->buffer().data() : nullptr;
                 const float* values = leaves.values(n, input);
+                // Buffer and mask directly: setValueOff() would check
+                // OpenVDB's delayed loading on every voxel.
                 float* phi = leaf.buffer().data();
                 auto& active = leaf.getValueMask();
                 for (auto voxel = active.beginOn(); voxel; ++voxel) {
@@ -589,10 +603,12 @@ void FrontPropagator::Impl::applyClaims()
     }
     // Sorting makes the outcome independent of how the band passes were
     // split over threads: per voxel, the most negative Phi, then the lowest
-    // front index, wins. No two claims are equal (a front claims a voxel
-    // once a step), so the parallel sort's order is the only one.
+    // front index, wins. The order is total (Claim::operator<), so the
+    // parallel sort has one result.
     tbb::parallel_sort(all.begin(), all.end());
-    constexpr std::size_t kClaimGrain = 4096;
+    // A step claims a few hundred to a few thousand voxels; 256 of them are
+    // tens of microseconds of work, far above the cost of a task.
+    constexpr std::size_t kClaimGrain = 256;
     std::vector<std::uint8_t> wins(all.size());
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, all.size(), kClaimGrain),
                       [&](const tbb::blocked_range<std::size_t>& range) {
@@ -640,7 +656,11 @@ void FrontPropagator::Impl::applyClaims()
             auto* ownerLeaf = ownerAccessor.probeLeaf(claim.voxel);
             assert(ownerLeaf && ownerLeaf->isValueOn(offset));
             ownerLeaf->buffer().data()[offset] = claim.front;
-            if (recordAccessor) recordAccessor->probeLeaf(claim.voxel)->buffer().data()[offset] = records[w];
+            if (recordAccessor) {
+                auto* recordLeaf = recordAccessor->probeLeaf(claim.voxel);
+                assert(recordLeaf);
+                recordLeaf->buffer().data()[offset] = records[w];
+            }
         }
     });
     for (std::size_t i : winners) ++fronts[static_cast<std::size_t>(all[i].front)].report.ownedVoxels;

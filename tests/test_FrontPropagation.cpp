@@ -343,6 +343,11 @@ TEST(FrontPropagation, RejectsSeedsOutsideTheShellAndBadOptions)
     bad = FrontOptions{};
     bad.law.floor = 1.5f;
     EXPECT_THROW(FrontPropagator(scene.shell, scene.field, bad), ParameterError);
+    // A shell with an active tile: its voxels would hold no band and take
+    // no claim, so it is refused rather than skipped.
+    const openvdb::MaskGrid::Ptr tiled = scene.shell->deepCopy();
+    tiled->tree().addTile(1, openvdb::Coord(1024, 1024, 1024), true, true);
+    EXPECT_THROW(FrontPropagator(tiled, scene.field, FrontOptions{}), ParameterError);
 }
 
 } // namespace

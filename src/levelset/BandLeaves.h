@@ -41,14 +41,14 @@ struct FaceNeighbourVoxel
 };
 
 /// The face neighbour across face @a face (order of kFaceOffsets) of voxel
-/// offset @a i. With a constant @a face it folds to a compare and an add.
+/// offset @a i (x in bits 6-8, y in 3-5, z in 0-2).
 inline FaceNeighbourVoxel faceNeighbourVoxel(openvdb::Index i, int face)
 {
     static_assert(FloatLeaf::LOG2DIM == 3, "the strides below assume 8^3 leaves");
-    const int axis = face >> 1;
+    const int shift = 6 - 3 * (face >> 1);
     const bool plus = face & 1;
-    const openvdb::Index stride = axis == 0 ? 64 : axis == 1 ? 8 : 1;
-    const openvdb::Index coordinate = (i / stride) & 7;
+    const openvdb::Index stride = openvdb::Index(1) << shift;
+    const openvdb::Index coordinate = (i >> shift) & 7;
     if (plus ? coordinate < 7 : coordinate > 0) return {0, plus ? i + stride : i - stride};
     return {1 + face, plus ? i - 7 * stride : i + 7 * stride};
 }
