@@ -75,11 +75,12 @@ if(NOT stale EQUAL -1)
 endif()
 
 # With the suite's scaling section, the thread goal is the median of its
-# rounds' ratios: evolution 6/3, 5/4 and 6/3.5 s give 2.00x, 1.25x and 1.71x
-# (median 1.71x, met), read to write 12/8, 10/8 and 12/6 s a median of
-# 1.50x; the speed section's single pair (2.00x) no longer decides.
+# rounds' ratios: evolution 6/3, 5/4, 6/3.5 and 6/3.2 s give 2.00x, 1.25x,
+# 1.71x and 1.88x (median of an even count: (1.71 + 1.88) / 2 = 1.79x,
+# met), read to write 12/8, 10/8, 12/6 and 12/6.4 s a median of 1.69x; the
+# speed section's single pair (2.00x) no longer decides.
 set(scaling "")
-foreach(run "1 6 12" "2 3 8" "1 5 10" "2 4 8" "1 6 12" "2 3.5 6")
+foreach(run "1 6 12" "2 3 8" "1 5 10" "2 4 8" "1 6 12" "2 3.5 6" "1 6 12" "2 3.2 6.4")
   separate_arguments(run)
   list(GET run 0 threads)
   list(GET run 1 evolution)
@@ -92,7 +93,7 @@ run_checked("${BENCH_REPORT}" collect -o "${WORK_DIR}/scaled.json" --set "date=2
 file(WRITE "${WORK_DIR}/goals.md" "<!-- bench:goals -->\n<!-- /bench:goals -->\n")
 run_checked("${BENCH_REPORT}" tables --results "${WORK_DIR}/scaled.json" --doc "${WORK_DIR}/goals.md")
 file(READ "${WORK_DIR}/goals.md" goals)
-set(line "| 2 threads against 1, level-set evolution | >= 1.7x | 1.71x (creature 1000k, median of 3 rounds, 1.25-2.00x); read to write 1.50x | - | yes |")
+set(line "| 2 threads against 1, level-set evolution | >= 1.7x | 1.79x (creature 1000k, median of 4 rounds, 1.25-2.00x); read to write 1.69x | - | yes |")
 string(FIND "${goals}" "${line}" found)
 if(found EQUAL -1)
   message(FATAL_ERROR "goals.md lacks the line\n  ${line}\nit reads:\n${goals}")

@@ -34,6 +34,8 @@ BENCH_QUALITY_POINTS=${BENCH_QUALITY_POINTS:-50000}
 BENCH_PCL_SIZES=${BENCH_PCL_SIZES:-$BENCH_SIZES}
 BENCH_SHOWCASE_POINTS=${BENCH_SHOWCASE_POINTS:-100000}
 BENCH_SCALING_ROUNDS=${BENCH_SCALING_ROUNDS:-5}
+[[ "$BENCH_SCALING_ROUNDS" =~ ^[0-9]+$ ]] ||
+  { echo "run_suite.sh: BENCH_SCALING_ROUNDS must be a whole number, got '$BENCH_SCALING_ROUNDS'" >&2; exit 1; }
 BENCH_SCANS=${BENCH_SCANS:-1}
 BENCH_DOCS=${BENCH_DOCS:-1}
 DATA_DIR=${VDBSEG_DATA_DIR:-../shared/data}
@@ -108,6 +110,7 @@ section "thread scaling: bench_segmentation, rounds of 1 and 2 threads"
 # judges the median of the rounds' ratios.
 : > "$BENCH_OUT/scaling.jsonl"
 scaling_pair() {
+  local threads
   for threads in 1 2; do
     run "$BENCH/bench_segmentation" "$@" --threads "$threads" --no-oracle \
       --json "$BENCH_OUT/scaling.jsonl" > /dev/null
