@@ -46,7 +46,7 @@ void segmentAndReport(const DemoArguments& args, const PointCloud& shape, const 
     outputs.frontsMesh = args.folder / (name + "_fronts");
     outputs.report = args.folder / (name + ".json");
     writeSegmentationOutputs(outputs, args.folder / "shape.ply", shape, result, args.segmentation,
-                             args.geometry);
+                             args.geometry, stalledFrontWarnings(shape.positions, result, options));
 
     writePng(renderPointCloud(shape.positions, colorsFromLabels(result.labels),
                               result.normals, RenderOptions{}, &interrupter),

@@ -58,15 +58,16 @@ void runSegment(const SegmentArguments& args)
     }
     const SegmentationResult result =
         segmentPointCloud(cloud, seeds, options, &interrupter, observer);
+    const std::vector<std::string> warnings = stalledFrontWarnings(cloud.positions, result, options);
 
     {
         ScopedOperation operation(&interrupter, "write");
         writeSegmentationOutputs(args.outputs, args.input, cloud, result, args.segmentation,
-                                 args.geometry, snapshots);
+                                 args.geometry, warnings, snapshots);
     }
     if (!args.run.quiet) {
         printSegmentationSummary(result, cloud.size());
-        for (const std::string& warning : stalledFrontWarnings(cloud.positions, result, options)) {
+        for (const std::string& warning : warnings) {
             std::fprintf(stderr, "vdb_segment segment: warning: %s\n", warning.c_str());
         }
     }

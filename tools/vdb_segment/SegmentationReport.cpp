@@ -72,7 +72,8 @@ nlohmann::ordered_json segmentationReport(const std::filesystem::path& input,
                                           const std::vector<Eigen::Vector3f>& positions,
                                           const SegmentationResult& result,
                                           const SegmentationArguments& segmentation,
-                                          const GeometryArguments& geometry)
+                                          const GeometryArguments& geometry,
+                                          const std::vector<std::string>& warnings)
 {
     nlohmann::ordered_json report;
     report["input"] = input.string();
@@ -143,7 +144,7 @@ nlohmann::ordered_json segmentationReport(const std::filesystem::path& input,
                      {"mean_normal_deviation", cut.meanNormalDeviation},
                      {"new_segments", cut.newSegments},
                      {"zone_details", zones}};
-    report["warnings"] = stalledFrontWarnings(positions, result, segmentation.resolve());
+    report["warnings"] = warnings;
     const FrontStatistics& evolution = result.frontStatistics;
     report["evolution"] = {
         {"steps", evolution.steps},
@@ -166,9 +167,10 @@ void writeSegmentationReport(const std::filesystem::path& path, const std::files
                              const std::vector<Eigen::Vector3f>& positions,
                              const SegmentationResult& result,
                              const SegmentationArguments& segmentation,
-                             const GeometryArguments& geometry)
+                             const GeometryArguments& geometry,
+                             const std::vector<std::string>& warnings)
 {
-    const std::string text = segmentationReport(input, positions, result, segmentation, geometry).dump(2) + "\n";
+    const std::string text = segmentationReport(input, positions, result, segmentation, geometry, warnings).dump(2) + "\n";
     writeFileAtomically(path, [&](const std::filesystem::path& temporary) {
         std::ofstream out(temporary, std::ios::binary);
         out << text;
@@ -235,6 +237,7 @@ void writeSegmentationOutputs(const SegmentationOutputs& outputs, const std::fil
                               const PointCloud& cloud, const SegmentationResult& result,
                               const SegmentationArguments& segmentation,
                               const GeometryArguments& geometry,
+                              const std::vector<std::string>& warnings,
                               const std::vector<FrontSnapshot>& snapshots)
 {
     // Removed again if a later output fails (a full disk, a folder that
@@ -273,7 +276,7 @@ void writeSegmentationOutputs(const SegmentationOutputs& outputs, const std::fil
         }
         if (outputs.report) {
             writeSegmentationReport(*outputs.report, input, cloud.positions, result, segmentation,
-                                    geometry);
+                                    geometry, warnings);
             written.push_back(*outputs.report);
         }
     } catch (...) {

@@ -36,21 +36,25 @@ std::vector<std::string> stalledFrontWarnings(const std::vector<Eigen::Vector3f>
 
 /// @brief The report as JSON: per segment its seed, where its front started,
 ///        points, steps and stop reason; unlabeled points before and after
-///        the cut; the cut's zones; stalledFrontWarnings(); stage seconds;
+///        the cut; the cut's zones; the run's warnings; stage seconds;
 ///        peak memory; every parameter.
 /// @param positions  the N points of the segmented cloud
+/// @param warnings   stalledFrontWarnings() of the run, computed once by the
+///                   caller, which also prints them
 nlohmann::ordered_json segmentationReport(const std::filesystem::path& input,
                                           const std::vector<Eigen::Vector3f>& positions,
                                           const SegmentationResult& result,
                                           const SegmentationArguments& segmentation,
-                                          const GeometryArguments& geometry);
+                                          const GeometryArguments& geometry,
+                                          const std::vector<std::string>& warnings);
 
 /// @brief segmentationReport() written to @a path, atomically.
 void writeSegmentationReport(const std::filesystem::path& path, const std::filesystem::path& input,
                              const std::vector<Eigen::Vector3f>& positions,
                              const SegmentationResult& result,
                              const SegmentationArguments& segmentation,
-                             const GeometryArguments& geometry);
+                             const GeometryArguments& geometry,
+                             const std::vector<std::string>& warnings);
 
 /// @brief Where a run's outputs go; absent ones are not written.
 struct SegmentationOutputs
@@ -72,11 +76,13 @@ void checkSegmentationOutputs(const SegmentationOutputs& outputs);
 ///        points with the estimated normals, int `label`, uchar `red green
 ///        blue` (labelColor()) and float `curvature` (the speed measure).
 ///        All or nothing: when one fails, those already written are removed.
-/// @param input  names the input in the report
+/// @param input     names the input in the report
+/// @param warnings  the run's warnings, for the report (segmentationReport())
 void writeSegmentationOutputs(const SegmentationOutputs& outputs, const std::filesystem::path& input,
                               const PointCloud& cloud, const SegmentationResult& result,
                               const SegmentationArguments& segmentation,
                               const GeometryArguments& geometry,
+                              const std::vector<std::string>& warnings,
                               const std::vector<FrontSnapshot>& snapshots = {});
 
 /// @brief A few lines on stderr: segments, unlabeled before/after the cut,
