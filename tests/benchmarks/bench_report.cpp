@@ -554,7 +554,8 @@ std::string throughputTable(const Results& results)
 {
     Table table({"case", "points", "working points", "threads", "seeds", "shell voxels", "steps", "total s",
                  "peak MB",
-                 "points/s", "voxel updates/s", "oracle s", "evolution / oracle", "2 threads vs 1",
+                 "points/s", "voxel updates/s", "oracle s", "evolution / oracle",
+                 "2 threads vs 1, read to write",
                  "unlabeled before cut", "RI error"});
     for (const Json& row : results.rows("segmentation")) {
         const std::string name = row.value("case", "");
