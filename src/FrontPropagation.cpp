@@ -43,9 +43,7 @@ struct Claim
     /// takes part, so claims that compare equal are identical.
     bool operator<(const Claim& other) const
     {
-        const Coord leaf = voxel & ~static_cast<openvdb::Int32>(FloatTree::LeafNodeType::DIM - 1);
-        const Coord otherLeaf =
-            other.voxel & ~static_cast<openvdb::Int32>(FloatTree::LeafNodeType::DIM - 1);
+        const Coord leaf = levelset::leafOrigin(voxel), otherLeaf = levelset::leafOrigin(other.voxel);
         return std::tie(leaf, voxel, phi, front) <
                std::tie(otherLeaf, other.voxel, other.phi, other.front);
     }
@@ -217,7 +215,7 @@ struct FrontPropagator::Impl
         /// nothing to do when they are the current ones.
         void moveTo(const Coord& voxel)
         {
-            const Coord origin = voxel & ~static_cast<openvdb::Int32>(FloatTree::LeafNodeType::DIM - 1);
+            const Coord origin = levelset::leafOrigin(voxel);
             if (current && origin == *current) return;
             current = origin;
             owners.moveTo(ownerAccessor, origin);

@@ -31,6 +31,12 @@ inline openvdb::Coord neighbourLeafOrigin(const openvdb::Coord& origin, std::siz
     return origin.offsetBy(step.x() * dim, step.y() * dim, step.z() * dim);
 }
 
+/// Origin of the leaf that holds @a voxel.
+inline openvdb::Coord leafOrigin(const openvdb::Coord& voxel)
+{
+    return voxel & ~static_cast<openvdb::Int32>(FloatLeaf::DIM - 1);
+}
+
 /// Where the face neighbour of an 8^3 leaf's voxel lies: in the leaf itself
 /// (slot 0) or in the neighbour leaf across that face (slot 1 + face), and
 /// its offset there.
@@ -71,7 +77,7 @@ struct NeighbourLeafValues
         static_assert(TreeT::LeafNodeType::DIM == FloatLeaf::DIM, "leaves of one size");
         const auto* leaf = accessor.probeConstLeaf(voxel);
         values[0] = leaf ? leaf->buffer().data() : nullptr;
-        const openvdb::Coord origin = voxel & ~static_cast<openvdb::Int32>(FloatLeaf::DIM - 1);
+        const openvdb::Coord origin = leafOrigin(voxel);
         for (std::size_t f = 0; f < 6; ++f) {
             const auto* other = accessor.probeConstLeaf(neighbourLeafOrigin(origin, f));
             values[f + 1] = other ? other->buffer().data() : nullptr;
