@@ -15,6 +15,7 @@
 
 #include <algorithm>
 #include <cassert>
+#include <chrono>
 #include <cmath>
 #include <deque>
 #include <limits>
@@ -78,9 +79,13 @@ struct FrontierSummary
     float frontierSpeed = 0.f;
     std::size_t voxels = 0;      ///< frontier voxels
     std::size_t bandVoxels = 0;  ///< all voxels advected
+    std::size_t outsideVoxels = 0, deepInsideVoxels = 0, otherFrontVoxels = 0; ///< FrontStatistics
 
     void join(const FrontierSummary& other)
     {
+        outsideVoxels += other.outsideVoxels;
+        deepInsideVoxels += other.deepInsideVoxels;
+        otherFrontVoxels += other.otherFrontVoxels;
         frontierSpeed = std::max(frontierSpeed, other.frontierSpeed);
         speed = std::max(speed, other.speed);
         freeSpeed = std::max(freeSpeed, other.freeSpeed);
@@ -104,7 +109,17 @@ struct Front
     float quietTime = 0.f;
     std::size_t advected = 0;      ///< voxels advected in the current step
     std::size_t reinitialized = 0; ///< voxels re-initialized in the current step
+    /// This front's share of FrontStatistics' composition and pass seconds,
+    /// kept apart while the fronts run concurrently.
+    FrontStatistics work;
 };
+
+using Clock = std::chrono::steady_clock;
+
+double secondsSince(Clock::time_point start)
+{
+    return std::chrono::duration<double>(Clock::now() - start).count();
+}
 
 } // namespace
 
@@ -409,6 +424,9 @@ void FrontPropagator::Impl::advect(Front& front, std::int32_t index, FrontierSum
                     float freeSpeed = speedOf(i);
                     const std::int32_t owner = ownerValues ? ownerValues[i] : -1;
                     const bool open = owner == -1 || owner == index;
+                    summary.outsideVoxels += value > 0.f;
+                    summary.deepInsideVoxels += value < -1.5f * h;
+                    summary.otherFrontVoxels += !open;
                     const bool onFrontier = value > 0.f && value <= h;
                     // Whether a record of the path behind bounds this voxel's
                     // speed (always, without the path cap). Another front's
@@ -464,6 +482,9 @@ void FrontPropagator::Impl::advect(Front& front, std::int32_t index, FrontierSum
         });
     leaves.commit(0);
     front.advected += frontier.bandVoxels;
+    front.work.outsideVoxels += frontier.outsideVoxels;
+    front.work.deepInsideVoxels += frontier.deepInsideVoxels;
+    front.work.otherFrontVoxels += frontier.otherFrontVoxels;
 }
 
 int FrontPropagator::Impl::reinitialize(Front& front)
@@ -711,9 +732,15 @@ bool FrontPropagator::step()
         const std::size_t i = running[r];
         Front& front = impl.fronts[i];
         const auto index = static_cast<std::int32_t>(i);
+        Clock::time_point start = Clock::now();
         impl.advect(front, index, frontiers[i]);
+        front.work.advectionSeconds += secondsSince(start);
+        start = Clock::now();
         const int values = impl.rebuildBand(front);
+        front.work.bandRebuildSeconds += secondsSince(start);
+        start = Clock::now();
         BandSummary band = impl.trimBand(front, index, values);
+        front.work.trimSeconds += secondsSince(start);
         front.reinitialized += band.reinitVoxels;
         front.pendingClaims = std::move(band.claims);
         if (band.minCurvature <= band.maxCurvature) {
@@ -727,7 +754,9 @@ bool FrontPropagator::step()
     for (std::size_t i = 0; i < impl.fronts.size(); ++i) {
         ownedBefore[i] = impl.fronts[i].report.ownedVoxels;
     }
+    const Clock::time_point claiming = Clock::now();
     impl.applyClaims();
+    impl.statistics.claimSeconds += secondsSince(claiming);
     ++impl.statistics.steps;
     const float dt = timeStep();
     impl.time += dt;
@@ -737,6 +766,14 @@ bool FrontPropagator::step()
         impl.statistics.reinitVoxels +=
             front.reinitialized * static_cast<std::size_t>(impl.options.reinitIterations);
         front.advected = front.reinitialized = 0;
+        FrontStatistics& work = front.work;
+        impl.statistics.outsideVoxels += work.outsideVoxels;
+        impl.statistics.deepInsideVoxels += work.deepInsideVoxels;
+        impl.statistics.otherFrontVoxels += work.otherFrontVoxels;
+        impl.statistics.advectionSeconds += work.advectionSeconds;
+        impl.statistics.bandRebuildSeconds += work.bandRebuildSeconds;
+        impl.statistics.trimSeconds += work.trimSeconds;
+        work = FrontStatistics{};
     }
     float frontierSpeed = 0.f;
     for (std::size_t i : running) {

@@ -436,6 +436,18 @@ TEST(CommandSegment, ReportIsConsistentWithThePly)
     for (const char* stage : {"geometry", "seeds", "grid", "evolution", "cut"}) {
         EXPECT_GE(json["seconds"][stage].get<double>(), 0.0) << stage;
     }
+    // The passes of the evolution, and where its band lay.
+    for (const char* pass : {"advection", "band_rebuild", "trim", "claims"}) {
+        EXPECT_GT(json["seconds"]["evolution_passes"][pass].get<double>(), 0.0) << pass;
+    }
+    const nlohmann::json& evolution = json["evolution"];
+    const auto advected = evolution["advected_voxels"].get<std::size_t>();
+    const auto outside = evolution["band_voxels_outside"].get<std::size_t>();
+    const auto deepInside = evolution["band_voxels_deep_inside"].get<std::size_t>();
+    EXPECT_GT(outside, 0u);
+    EXPECT_GT(deepInside, 0u);
+    EXPECT_LE(outside + deepInside, advected); // Phi > 0 and Phi < -1.5 h are disjoint
+    EXPECT_LE(evolution["band_voxels_on_other_fronts"].get<std::size_t>(), advected);
     EXPECT_GT(json["peak_memory_bytes"].get<std::size_t>(), 10u << 20);
     // Every parameter, with the values given.
     const nlohmann::json& parameters = json["parameters"];

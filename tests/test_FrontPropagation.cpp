@@ -114,6 +114,9 @@ TEST(FrontPropagation, FlatPatchFrontIsADiscOfRadiusR0PlusFaT)
         }
     }
     EXPECT_GT(checked, scene.points.size() / 2);
+    // A lone front: no band voxel is another front's.
+    EXPECT_EQ(engine.statistics().otherFrontVoxels, 0u);
+    EXPECT_GT(engine.statistics().outsideVoxels, 0u);
 }
 
 TEST(FrontPropagation, SphereFrontIsAGeodesicCap)
@@ -219,6 +222,18 @@ TEST(FrontPropagation, TwoFrontsMeetHalfwayAndNeverShareAPoint)
         } else if (x > 1.5f * h) {
             EXPECT_EQ(labels[p], 1) << "x = " << x;
         }
+    }
+    // Each front's band runs on into the other's voxels, where its speed is
+    // 0; the counts split the band by Phi and owner at each step's start.
+    const FrontStatistics& statistics = engine.statistics();
+    EXPECT_GT(statistics.otherFrontVoxels, 0u);
+    EXPECT_LT(statistics.otherFrontVoxels, statistics.advectedVoxels);
+    EXPECT_GT(statistics.outsideVoxels, 0u);
+    EXPECT_GT(statistics.deepInsideVoxels, 0u);
+    EXPECT_LE(statistics.outsideVoxels + statistics.deepInsideVoxels, statistics.advectedVoxels);
+    for (double seconds : {statistics.advectionSeconds, statistics.bandRebuildSeconds,
+                           statistics.trimSeconds, statistics.claimSeconds}) {
+        EXPECT_GT(seconds, 0.0);
     }
     // Owned voxels are disjoint by construction; each point has one label.
     const auto first = voxelsWhere(*engine.owners(), [](std::int32_t o) { return o == 0; });

@@ -104,6 +104,25 @@ struct FrontStatistics
     float time = 0.f;                 ///< engine time reached
     std::size_t advectedVoxels = 0;   ///< sum over steps and fronts of band voxels advected
     std::size_t reinitVoxels = 0;     ///< sum of voxels touched by re-initialization sweeps
+
+    /// Where the band's work goes: of advectedVoxels, those with Phi > 0
+    /// (ahead of their front), those deeper inside than Phi < -1.5 voxels
+    /// (behind the crossing's stencil), and those on voxels another front
+    /// owns (speed 0 there), each by its Phi and owner at the start of the
+    /// step. The three overlap. Deterministic, like every count here.
+    std::size_t outsideVoxels = 0;
+    std::size_t deepInsideVoxels = 0;
+    std::size_t otherFrontVoxels = 0;
+
+    /// Seconds of the step's passes: the advection, the band's rebuild
+    /// (growth, leaf lists and re-initialization sweeps), the trim, each
+    /// summed over the fronts, and the settling of the claims. Fronts that
+    /// run at once overlap, so with more than one thread the first three
+    /// add up to more than the evolution's wall time; compare them as shares.
+    double advectionSeconds = 0.0;
+    double bandRebuildSeconds = 0.0;
+    double trimSeconds = 0.0;
+    double claimSeconds = 0.0;
 };
 
 /// @brief The engine. Typical use: construct, addSeed() per seed, run(),
