@@ -363,7 +363,8 @@ TEST(CommandSegment, ReportIsConsistentWithThePly)
     const auto output = dir.file("parts.ply");
     const auto report = dir.file("parts.json");
     const auto run = runCli({"segment", cube.path.string(), "-o", output.string(), "--auto-seeds", "auto",
-                             "--report", report.string(), "--cfl", "0.4", "--quiet"});
+                             "--report", report.string(), "--cfl", "0.4", "--max-memory", "4G",
+                             "--quiet"});
     ASSERT_EQ(run.exitCode, 0) << run.err;
     const std::vector<std::int32_t> labels = readPointCloud(output).intAttributes.at("label");
     const nlohmann::json json = readJson(report);
@@ -458,8 +459,16 @@ TEST(CommandSegment, ReportIsConsistentWithThePly)
                              "vdbseg_shell_thickness", "vdbseg_band_half_width", "vdbseg_seed_radius",
                              "vdbseg_reinit_iterations", "vdbseg_stop_speed", "vdbseg_stop_window",
                              "vdbseg_max_steps", "vdbseg_isolated_zones", "vdbseg_working_points",
-                             "vdbseg_seed_start_reach"}) {
+                             "vdbseg_seed_start_reach", "vdbseg_voxel_rule",
+                             "vdbseg_max_memory_bytes", "vdbseg_cut_neighbors"}) {
         EXPECT_TRUE(parameters.contains(name)) << name;
+    }
+    EXPECT_EQ(parameters["vdbseg_voxel_rule"], "1.5 mean spacings");
+    EXPECT_EQ(parameters["vdbseg_max_memory_bytes"], "4294967296");
+    const std::string geometry = parameters["vdbseg_geometry"];
+    for (const char* part : {"method fit", "default directions", "adaptive k 40",
+                             "input normals kept", "normal signs outward"}) {
+        EXPECT_NE(geometry.find(part), std::string::npos) << geometry;
     }
 }
 

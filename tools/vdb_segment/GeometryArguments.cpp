@@ -16,9 +16,14 @@ GeometryOptions GeometryArguments::resolve() const
 
 std::string GeometryArguments::describe() const
 {
-    return "method " + method + ", " + neighborhood + " k " +
-           std::to_string(geometry.neighborhoods.k) + ", smoothing sigma " +
-           (smooth > 0.f ? std::to_string(smooth) + " mean spacings" : std::string("none"));
+    const std::size_t directions = geometry.curvature.directions;
+    return "method " + method + ", " +
+           (directions > 0 ? std::to_string(directions) : std::string("default")) +
+           " directions, " + neighborhood + " k " + std::to_string(geometry.neighborhoods.k) +
+           ", smoothing sigma " +
+           (smooth > 0.f ? std::to_string(smooth) + " mean spacings" : std::string("none")) +
+           ", input normals " + (ignoreInputNormals ? "ignored" : "kept") + ", normal signs " +
+           (keepNormalSigns ? "kept" : "outward");
 }
 
 void addGeometryOptions(CLI::App& command, GeometryArguments& args)

@@ -88,8 +88,17 @@ std::map<std::string, std::string> SegmentationArguments::metadata(
         text << v;
         return text.str();
     };
+    const VoxelSizeOptions& voxels = resolved.voxelSize;
+    const std::string voxelRule =
+        voxels.voxelSize > 0.f ? "voxel size " + number(voxels.voxelSize)
+        : voxels.resolution > 0 ? "resolution " + number(voxels.resolution)
+                                : number(voxels.spacingFactor) + " mean spacings";
     return {
         {"vdbseg_geometry", geometry.describe()},
+        {"vdbseg_voxel_rule", voxelRule},
+        {"vdbseg_max_memory_bytes", resolved.maxMemoryBytes > 0
+                                        ? std::to_string(resolved.maxMemoryBytes)
+                                        : std::string("half the RAM")},
         {"vdbseg_speed_law", describe()},
         {"vdbseg_crease_concave_offset", number(resolved.creaseOffsets.concave)},
         {"vdbseg_crease_convex_offset", number(resolved.creaseOffsets.convex)},
