@@ -107,6 +107,10 @@ struct Front
     float bandMin = 0.f, bandMax = 0.f; ///< m, M of the Band law
     float slowTime = 0.f;
     float quietTime = 0.f;
+    /// Normalized speed this front's own steps are sized for, and the engine
+    /// time since it last moved (FrontPropagator::step()).
+    float ownSpeed = 1.f;
+    float lag = 0.f;
     std::size_t advected = 0;      ///< voxels advected in the current step
     std::size_t reinitialized = 0; ///< voxels re-initialized in the current step
     /// This front's share of FrontStatistics' composition and pass seconds,
@@ -253,7 +257,10 @@ struct FrontPropagator::Impl
         static constexpr float kNoRecord = -1.f;
     };
 
-    void advect(Front& front, std::int32_t index, FrontierSummary& frontier);
+    /// Advances @a front by @a advance voxels at full speed, no voxel
+    /// faster than @a speedCap (normalized).
+    void advect(Front& front, std::int32_t index, float advance, float speedCap,
+                FrontierSummary& frontier);
     /// Grows and re-initializes the band; returns the scratch buffer that
     /// holds the new values.
     int rebuildBand(Front& front);
@@ -391,12 +398,12 @@ void FrontPropagator::addSeed(const Eigen::Vector3f& position)
     impl.reports.push_back(impl.fronts.back().report);
 }
 
-void FrontPropagator::Impl::advect(Front& front, std::int32_t index, FrontierSummary& frontier)
+void FrontPropagator::Impl::advect(Front& front, std::int32_t index, float advance, float speedCap,
+                                   FrontierSummary& frontier)
 {
     levelset::BandLeaves& leaves = front.leaves;
     leaves.rebuild(front.phi->tree(), 1);
     const float h = voxelSize;
-    const float advance = options.cfl / stepSpeed; // dt F_A / h: voxels per step at full speed
     constexpr int kInput = levelset::BandLeaves::kLeafValues;
     frontier = tbb::parallel_reduce(
         tbb::blocked_range<std::size_t>(0, leaves.size(), kLeafGrain), FrontierSummary{},
@@ -471,7 +478,7 @@ void FrontPropagator::Impl::advect(Front& front, std::int32_t index, FrontierSum
                     }
                     // Capped so that no voxel moves more than cfl voxels: the
                     // step is sized for the frontier only (see step()).
-                    result[i] = value - advance * std::min(s, stepSpeed) * std::sqrt(gradient2);
+                    result[i] = value - advance * std::min(s, speedCap) * std::sqrt(gradient2);
                 }
             }
             return summary;
@@ -724,16 +731,48 @@ bool FrontPropagator::step()
     checkInterrupt(impl.interrupter,
                    static_cast<int>(100.0 * owned / std::max<std::size_t>(impl.shellVoxels, 1)));
 
+    // Each front moves when waiting one more step as long as this one would
+    // take it past its own CFL step (sized for its own frontier, as the
+    // lockstep is for the fastest front's), by the engine time since it last
+    // moved: the fronts at the lockstep's speed move every step, one that
+    // crawls at a tenth of it every ninth step, by nine steps' time. Should
+    // the next step be longer, the front's speed cap (cfl voxels per move)
+    // keeps the CFL condition; it then moves a little less for that step.
+    const float dt = timeStep();
+    std::vector<float> elapsed(impl.fronts.size(), 0.f);
+    std::vector<std::size_t> moving;
+    for (std::size_t i : running) {
+        Front& front = impl.fronts[i];
+        const float ownStep = impl.options.cfl / (impl.options.speedScale * front.ownSpeed);
+        // Nor does waiting delay a stop: a front whose stop window would run
+        // out within this step moves, and updateStopState() can stop it.
+        const float waited = front.lag + dt;
+        const bool mayStop = front.slowTime + waited >= impl.slowWindow * (1.f - 1e-5f) ||
+                             front.quietTime + waited >= impl.growthWindow;
+        if (front.lag + 2.f * dt > ownStep || mayStop) {
+            elapsed[i] = front.lag + dt;
+            front.lag = 0.f;
+            moving.push_back(i);
+        } else {
+            front.lag += dt;
+        }
+    }
+
     std::vector<FrontierSummary> frontiers(impl.fronts.size());
-    std::vector<FrontStatistics> perFront(impl.fronts.size());
     // Fronts only read the shared grids (owners, speed) during a step, so
     // they advance concurrently; each one's passes are parallel as well.
-    tbb::parallel_for(std::size_t(0), running.size(), [&](std::size_t r) {
-        const std::size_t i = running[r];
+    tbb::parallel_for(std::size_t(0), moving.size(), [&](std::size_t r) {
+        const std::size_t i = moving[r];
         Front& front = impl.fronts[i];
         const auto index = static_cast<std::int32_t>(i);
+        // A front that moves every step uses the lockstep's own figures, so
+        // that rounding does not set it apart.
+        const bool everyStep = elapsed[i] == dt;
+        const float advance = everyStep ? impl.options.cfl / impl.stepSpeed
+                                        : elapsed[i] * impl.options.speedScale;
+        const float speedCap = everyStep ? impl.stepSpeed : impl.options.cfl / advance;
         Clock::time_point start = Clock::now();
-        impl.advect(front, index, frontiers[i]);
+        impl.advect(front, index, advance, speedCap, frontiers[i]);
         front.work.advectionSeconds += secondsSince(start);
         start = Clock::now();
         const int values = impl.rebuildBand(front);
@@ -758,7 +797,6 @@ bool FrontPropagator::step()
     impl.applyClaims();
     impl.statistics.claimSeconds += secondsSince(claiming);
     ++impl.statistics.steps;
-    const float dt = timeStep();
     impl.time += dt;
     impl.statistics.time = static_cast<float>(impl.time);
     for (Front& front : impl.fronts) {
@@ -775,26 +813,36 @@ bool FrontPropagator::step()
         impl.statistics.trimSeconds += work.trimSeconds;
         work = FrontStatistics{};
     }
+    const auto sizedFor = [&](float frontierSpeed, float last) {
+        return std::min(1.f, std::max({frontierSpeed, 0.5f * last, impl.options.stopSpeed, 1e-3f}));
+    };
     float frontierSpeed = 0.f;
     for (std::size_t i : running) {
         Front& front = impl.fronts[i];
         ++front.report.steps;
-        front.report.time = static_cast<float>(impl.time);
-        impl.updateStopState(front, frontiers[i], front.report.ownedVoxels - ownedBefore[i], dt);
+        if (elapsed[i] > 0.f) {
+            ++front.report.moves;
+            front.report.time = static_cast<float>(impl.time);
+            impl.updateStopState(front, frontiers[i], front.report.ownedVoxels - ownedBefore[i],
+                                 elapsed[i]);
+            front.ownSpeed = sizedFor(frontiers[i].frontierSpeed, front.ownSpeed);
+        } else if (impl.statistics.steps >= impl.maxSteps) {
+            front.report.reason = FrontStop::StepLimit;
+        }
         if (front.report.reason == FrontStop::Running) {
-            frontierSpeed = std::max(frontierSpeed, frontiers[i].frontierSpeed);
+            frontierSpeed = std::max(frontierSpeed, front.ownSpeed);
         }
     }
-    // The next step is sized for the fastest frontier voxel of the fronts
-    // that go on: what a front does is decided at its frontier, since
-    // information travels from smaller Phi to larger. Sizing it for the
-    // whole band let a fast voxel deep inside a front, or on a border it
-    // shares with another, hold dt at its shortest while the crossing crept.
-    // advect() caps every voxel at this speed (the CFL condition). A step is
-    // at most twice as long as the last and never longer than a front at the
-    // stop speed needs to cross cfl voxels.
-    impl.stepSpeed = std::max({frontierSpeed, 0.5f * impl.stepSpeed, impl.options.stopSpeed, 1e-3f});
-    impl.stepSpeed = std::min(impl.stepSpeed, 1.f);
+    // Each front's own step is sized for its fastest frontier voxel, and
+    // the next lockstep for the fastest front that goes on: what a front
+    // does is decided at its frontier, since information travels from
+    // smaller Phi to larger. Sizing it for the whole band let a fast voxel
+    // deep inside a front, or on a border it shares with another, hold dt at
+    // its shortest while the crossing crept. advect() caps every voxel at
+    // this speed (the CFL condition). A step is at most twice as long as the
+    // last and never longer than a front at the stop speed needs to cross
+    // cfl voxels.
+    impl.stepSpeed = sizedFor(frontierSpeed, impl.stepSpeed);
     for (std::size_t i = 0; i < impl.fronts.size(); ++i) impl.reports[i] = impl.fronts[i].report;
     return std::any_of(impl.fronts.begin(), impl.fronts.end(), [](const Front& front) {
         return front.report.reason == FrontStop::Running;

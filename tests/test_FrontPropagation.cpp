@@ -5,6 +5,7 @@
 #include <vdbseg/FrontPropagation.h>
 #include <vdbseg/NeighborIndex.h>
 #include <vdbseg/Shell.h>
+#include <vdbseg/SpeedField.h>
 
 #include "SyntheticSurfaces.h"
 
@@ -186,6 +187,51 @@ TEST(FrontPropagation, MatchesTheEikonalArrivalTimesWithinTwoVoxels)
         EXPECT_EQ(voxelsBeyond(*pde, *eikonal, 2), 0u) << "at t = " << t;
         EXPECT_EQ(voxelsBeyond(*eikonal, *pde, 2), 0u) << "at t = " << t;
     }
+}
+
+TEST(FrontPropagation, AFrontMuchSlowerThanTheOtherMovesLessOftenAndStillMatchesTheOracle)
+{
+    // Two fronts: one on a flat region at full speed, one in a disc of
+    // radius 0.35 where the field gives a fifth of it (the Fixed law).
+    // The slow one may wait between moves; both must still follow the
+    // oracle's competing fronts within two voxels.
+    const float h = 0.02f;
+    const Eigen::Vector3f fastSeed(-0.5f, 0.f, 0.f), slowSeed(0.45f, 0.f, 0.f);
+    FrontOptions options;
+    const float c = 0.14f;
+    const float slow = normalizedSpeed(c, options.law.lowValue, options.law.highValue, options.law);
+    ASSERT_GT(slow, 0.1f);
+    ASSERT_LT(slow, 0.3f);
+    const Scene scene = flatScene(h, [&](const Eigen::Vector3f& p) {
+        return (p - slowSeed).norm() < 0.35f ? c : 0.f;
+    });
+    FrontPropagator engine(scene.shell, scene.field, options);
+    engine.addSeed(fastSeed);
+    engine.addSeed(slowSeed);
+    ArrivalTimeOptions oracleOptions;
+    oracleOptions.speedScale = options.speedScale;
+    oracleOptions.seedRadius = options.seedRadius;
+    const ArrivalTimes oracle =
+        computeArrivalTimes(*scene.shell, *engine.speed(), {fastSeed, slowSeed}, oracleOptions);
+
+    for (int checkpoint = 1; checkpoint <= 3; ++checkpoint) {
+        for (int s = 0; s < 30; ++s) engine.step();
+        const float t = static_cast<float>(engine.time());
+        for (std::int32_t front = 0; front < 2; ++front) {
+            const auto pde = voxelsWhere(*engine.owners(), [front](std::int32_t o) { return o == front; });
+            auto eikonal = voxelsWhere(*oracle.time, [t](float arrival) { return arrival <= t; });
+            eikonal->tree().topologyIntersection(
+                voxelsWhere(*oracle.label, [front](std::int32_t l) { return l == front; })->tree());
+            ASSERT_GT(pde->activeVoxelCount(), 50u) << "front " << front;
+            EXPECT_EQ(voxelsBeyond(*pde, *eikonal, 2), 0u) << "front " << front << " at t = " << t;
+            EXPECT_EQ(voxelsBeyond(*eikonal, *pde, 2), 0u) << "front " << front << " at t = " << t;
+        }
+    }
+    const FrontReport& fast = engine.reports()[0];
+    const FrontReport& crawling = engine.reports()[1];
+    EXPECT_EQ(fast.moves, fast.steps);
+    EXPECT_LT(crawling.moves, crawling.steps / 2);
+    EXPECT_GT(crawling.moves, 0);
 }
 
 TEST(FrontPropagation, FrontNeverLeavesTheShell)

@@ -88,7 +88,11 @@ struct FrontReport
     /// The position given to addSeed(): where the front started, world units.
     Eigen::Vector3f seed = Eigen::Vector3f::Zero();
     FrontStop reason = FrontStop::Running;
-    int steps = 0;                 ///< time steps it was advanced
+    int steps = 0;                 ///< lockstep time steps it ran for
+    /// Times it moved: every step when it is as fast as the fastest front,
+    /// less often when slower (it then moves by the time since its last
+    /// move, within its own CFL step; FrontPropagator::step()).
+    int moves = 0;
     float time = 0.f;              ///< engine time when it stopped
     std::size_t ownedVoxels = 0;   ///< shell voxels it owns
     std::size_t bandVoxels = 0;    ///< active voxels of its narrow band at the end
@@ -147,7 +151,11 @@ public:
     ///        not in the shell, or after the first step()
     void addSeed(const Eigen::Vector3f& position);
 
-    /// @brief Advances every running front by one time step.
+    /// @brief Advances the engine by one time step (timeStep(), sized for the
+    ///        fastest front). A running front moves in it unless it is slower
+    ///        than half that speed and can wait: it then moves later, by the
+    ///        time since its last move, within its own CFL step
+    ///        (FrontReport::moves counts its moves).
     /// @return false once every front has stopped
     /// @throw InterruptedError when the interrupter asks to stop
     bool step();

@@ -108,6 +108,7 @@ nlohmann::ordered_json segmentationReport(const std::filesystem::path& input,
                                       {"distance", (positions[start] - position).norm()}};
             segment["points_reached_by_front"] = countLabel(result.frontLabels, label);
             segment["steps"] = front.steps;
+            segment["moves"] = front.moves;
             segment["stop_reason"] = frontStopName(front.reason);
             segment["front_moved"] = front.moved;
             segment["stop_time"] = front.time;
