@@ -3,7 +3,6 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
-#include <unordered_map>
 
 namespace vdbseg::levelset {
 
@@ -13,13 +12,15 @@ void BandLeaves::rebuild(openvdb::FloatTree& tree, int scratchBuffers)
     mLeaves.reserve(tree.leafCount());
     for (auto leaf = tree.beginLeaf(); leaf; ++leaf) mLeaves.push_back(leaf.getLeaf());
 
-    // A leaf's address identifies it; the map turns neighbour pointers found
-    // by the accessor into indices.
-    std::unordered_map<const FloatLeaf*, std::int32_t> indexOf;
-    indexOf.reserve(mLeaves.size());
-    for (std::size_t n = 0; n < mLeaves.size(); ++n) {
-        indexOf.emplace(mLeaves[n], static_cast<std::int32_t>(n));
-    }
+    // Each leaf carries its index in OpenVDB's per-leaf transient slot, so a
+    // neighbour found by the accessor names its index without a lookup
+    // table (every leaf of the tree is in the list).
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, mLeaves.size(), 256),
+                      [&](const tbb::blocked_range<std::size_t>& range) {
+        for (std::size_t n = range.begin(); n < range.end(); ++n) {
+            mLeaves[n]->setTransientData(static_cast<openvdb::Index32>(n));
+        }
+    });
     mNeighbours.resize(mLeaves.size());
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, mLeaves.size(), 64),
                       [&](const tbb::blocked_range<std::size_t>& range) {
@@ -28,7 +29,7 @@ void BandLeaves::rebuild(openvdb::FloatTree& tree, int scratchBuffers)
             const openvdb::Coord origin = mLeaves[n]->origin();
             for (std::size_t f = 0; f < 6; ++f) {
                 const FloatLeaf* other = accessor.probeConstLeaf(neighbourLeafOrigin(origin, f));
-                mNeighbours[n][f] = other ? indexOf.at(other) : kNone;
+                mNeighbours[n][f] = other ? static_cast<std::int32_t>(other->transientData()) : kNone;
             }
         }
     });
