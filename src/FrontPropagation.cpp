@@ -735,9 +735,11 @@ bool FrontPropagator::step()
     // take it past its own CFL step (sized for its own frontier, as the
     // lockstep is for the fastest front's), by the engine time since it last
     // moved: the fronts at the lockstep's speed move every step, one that
-    // crawls at a tenth of it every ninth step, by nine steps' time. Should
+    // crawls at a tenth of it every tenth step, by ten steps' time. Should
     // the next step be longer, the front's speed cap (cfl voxels per move)
     // keeps the CFL condition; it then moves a little less for that step.
+    // Every front moves in the last step the cap allows, so that all end at
+    // the same engine time.
     const float dt = timeStep();
     std::vector<float> elapsed(impl.fronts.size(), 0.f);
     std::vector<std::size_t> moving;
@@ -748,7 +750,8 @@ bool FrontPropagator::step()
         // out within this step moves, and updateStopState() can stop it.
         const float waited = front.lag + dt;
         const bool mayStop = front.slowTime + waited >= impl.slowWindow * (1.f - 1e-5f) ||
-                             front.quietTime + waited >= impl.growthWindow;
+                             front.quietTime + waited >= impl.growthWindow ||
+                             impl.statistics.steps + 1 >= impl.maxSteps;
         if (front.lag + 2.f * dt > ownStep || mayStop) {
             elapsed[i] = front.lag + dt;
             front.lag = 0.f;
@@ -826,8 +829,6 @@ bool FrontPropagator::step()
             impl.updateStopState(front, frontiers[i], front.report.ownedVoxels - ownedBefore[i],
                                  elapsed[i]);
             front.ownSpeed = sizedFor(frontiers[i].frontierSpeed, front.ownSpeed);
-        } else if (impl.statistics.steps >= impl.maxSteps) {
-            front.report.reason = FrontStop::StepLimit;
         }
         if (front.report.reason == FrontStop::Running) {
             frontierSpeed = std::max(frontierSpeed, front.ownSpeed);

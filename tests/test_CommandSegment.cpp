@@ -240,7 +240,7 @@ TEST(CommandSegment, ResultDoesNotDependOnTheThreadCount)
         plys.push_back(test::readFileBytes(ply));
         nlohmann::json json = readJson(report);
         for (const char* measured : {"seconds", "peak_memory_bytes"}) json.erase(measured);
-        json["evolution"].erase("advected_voxels_per_second");
+        for (const char* measured : {"advected_voxels_per_second", "pass_seconds"}) json["evolution"].erase(measured);
         reports.push_back(json.dump());
     }
     EXPECT_TRUE(plys[0] == plys[1]) << "the PLY files differ";
@@ -438,17 +438,17 @@ TEST(CommandSegment, ReportIsConsistentWithThePly)
         EXPECT_GE(json["seconds"][stage].get<double>(), 0.0) << stage;
     }
     // The passes of the evolution, and where its band lay.
-    for (const char* pass : {"advection", "band_rebuild", "trim", "claims"}) {
-        EXPECT_GT(json["seconds"]["evolution_passes"][pass].get<double>(), 0.0) << pass;
-    }
     const nlohmann::json& evolution = json["evolution"];
+    for (const char* pass : {"advection", "band_rebuild", "trim", "claims"}) {
+        EXPECT_GT(evolution["pass_seconds"][pass].get<double>(), 0.0) << pass;
+    }
     const auto advected = evolution["advected_voxels"].get<std::size_t>();
-    const auto outside = evolution["band_voxels_outside"].get<std::size_t>();
-    const auto deepInside = evolution["band_voxels_deep_inside"].get<std::size_t>();
+    const auto outside = evolution["advected_outside"].get<std::size_t>();
+    const auto deepInside = evolution["advected_deep_inside"].get<std::size_t>();
     EXPECT_GT(outside, 0u);
     EXPECT_GT(deepInside, 0u);
     EXPECT_LE(outside + deepInside, advected); // Phi > 0 and Phi < -1.5 h are disjoint
-    EXPECT_LE(evolution["band_voxels_on_other_fronts"].get<std::size_t>(), advected);
+    EXPECT_LE(evolution["advected_on_other_fronts"].get<std::size_t>(), advected);
     EXPECT_GT(json["peak_memory_bytes"].get<std::size_t>(), 10u << 20);
     // Every parameter, with the values given.
     const nlohmann::json& parameters = json["parameters"];

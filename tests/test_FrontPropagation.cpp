@@ -14,6 +14,7 @@
 #include <tbb/global_control.h>
 
 #include <algorithm>
+#include <tuple>
 #include <cmath>
 #include <set>
 
@@ -115,9 +116,23 @@ TEST(FrontPropagation, FlatPatchFrontIsADiscOfRadiusR0PlusFaT)
         }
     }
     EXPECT_GT(checked, scene.points.size() / 2);
-    // A lone front: no band voxel is another front's.
-    EXPECT_EQ(engine.statistics().otherFrontVoxels, 0u);
-    EXPECT_GT(engine.statistics().outsideVoxels, 0u);
+    // A lone front: no band voxel is another front's. One more step counts
+    // the band as it stands before it, split by Phi.
+    const FrontStatistics before = engine.statistics();
+    EXPECT_EQ(before.otherFrontVoxels, 0u);
+    std::size_t band = 0, outside = 0, deepInside = 0;
+    for (auto voxel = engine.front(0)->cbeginValueOn(); voxel; ++voxel) {
+        ++band;
+        outside += *voxel > 0.f;
+        deepInside += *voxel < -1.5f * h;
+    }
+    ASSERT_TRUE(engine.step());
+    const FrontStatistics& after = engine.statistics();
+    EXPECT_EQ(after.advectedVoxels - before.advectedVoxels, band);
+    EXPECT_EQ(after.outsideVoxels - before.outsideVoxels, outside);
+    EXPECT_EQ(after.deepInsideVoxels - before.deepInsideVoxels, deepInside);
+    EXPECT_GT(outside, 0u);
+    EXPECT_GT(deepInside, 0u);
 }
 
 TEST(FrontPropagation, SphereFrontIsAGeodesicCap)
@@ -189,22 +204,27 @@ TEST(FrontPropagation, MatchesTheEikonalArrivalTimesWithinTwoVoxels)
     }
 }
 
+/// A flat patch with a disc of radius 0.35 around @a slowSeed where the
+/// field gives a fifth of full speed under the default (Fixed) law.
+Scene slowDiscScene(float h, const Eigen::Vector3f& slowSeed)
+{
+    const float c = 0.14f;
+    const SpeedLaw law;
+    const float slow = normalizedSpeed(c, law.lowValue, law.highValue, law);
+    EXPECT_GT(slow, 0.1f);
+    EXPECT_LT(slow, 0.3f);
+    return flatScene(h, [=](const Eigen::Vector3f& p) { return (p - slowSeed).norm() < 0.35f ? c : 0.f; });
+}
+
 TEST(FrontPropagation, AFrontMuchSlowerThanTheOtherMovesLessOftenAndStillMatchesTheOracle)
 {
-    // Two fronts: one on a flat region at full speed, one in a disc of
-    // radius 0.35 where the field gives a fifth of it (the Fixed law).
+    // Two fronts: one on a flat region at full speed, one in the slow disc.
     // The slow one may wait between moves; both must still follow the
     // oracle's competing fronts within two voxels.
     const float h = 0.02f;
     const Eigen::Vector3f fastSeed(-0.5f, 0.f, 0.f), slowSeed(0.45f, 0.f, 0.f);
-    FrontOptions options;
-    const float c = 0.14f;
-    const float slow = normalizedSpeed(c, options.law.lowValue, options.law.highValue, options.law);
-    ASSERT_GT(slow, 0.1f);
-    ASSERT_LT(slow, 0.3f);
-    const Scene scene = flatScene(h, [&](const Eigen::Vector3f& p) {
-        return (p - slowSeed).norm() < 0.35f ? c : 0.f;
-    });
+    const FrontOptions options;
+    const Scene scene = slowDiscScene(h, slowSeed);
     FrontPropagator engine(scene.shell, scene.field, options);
     engine.addSeed(fastSeed);
     engine.addSeed(slowSeed);
@@ -232,6 +252,28 @@ TEST(FrontPropagation, AFrontMuchSlowerThanTheOtherMovesLessOftenAndStillMatches
     EXPECT_EQ(fast.moves, fast.steps);
     EXPECT_LT(crawling.moves, crawling.steps / 2);
     EXPECT_GT(crawling.moves, 0);
+}
+
+TEST(FrontPropagation, FrontsThatWaitGiveTheSameResultWithOneAndTwoThreads)
+{
+    const float h = 0.02f;
+    const Eigen::Vector3f fastSeed(-0.5f, 0.f, 0.f), slowSeed(0.45f, 0.f, 0.f);
+    const Scene scene = slowDiscScene(h, slowSeed);
+    const auto runWith = [&](int threads) {
+        tbb::global_control limit(tbb::global_control::max_allowed_parallelism,
+                                  static_cast<std::size_t>(threads));
+        FrontPropagator engine(scene.shell, scene.field, FrontOptions{});
+        engine.addSeed(fastSeed);
+        engine.addSeed(slowSeed);
+        engine.run();
+        std::vector<std::int32_t> owners;
+        for (auto voxel = engine.owners()->cbeginValueOn(); voxel; ++voxel) owners.push_back(*voxel);
+        EXPECT_LT(engine.reports()[1].moves, engine.reports()[1].steps); // it did wait
+        const FrontStatistics& s = engine.statistics();
+        return std::make_tuple(engine.labelPoints(scene.points), owners, engine.reports()[1].moves,
+                               s.steps, s.advectedVoxels, s.outsideVoxels, s.otherFrontVoxels);
+    };
+    EXPECT_EQ(runWith(1), runWith(2));
 }
 
 TEST(FrontPropagation, FrontNeverLeavesTheShell)

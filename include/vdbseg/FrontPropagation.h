@@ -118,8 +118,8 @@ struct FrontStatistics
     std::size_t deepInsideVoxels = 0;
     std::size_t otherFrontVoxels = 0;
 
-    /// Seconds of the step's passes: the advection, the band's rebuild
-    /// (growth, leaf lists and re-initialization sweeps), the trim, each
+    /// Seconds of the step's passes: the advection (with its leaf list),
+    /// the band's rebuild (growth, leaf list, re-initialization sweeps), the trim, each
     /// summed over the fronts, and the settling of the claims. Fronts that
     /// run at once overlap, so with more than one thread the first three
     /// add up to more than the evolution's wall time; compare them as shares.

@@ -6,6 +6,9 @@
 
 namespace vdbseg::levelset {
 
+static_assert(OPENVDB_ABI_VERSION_NUMBER >= 9,
+              "BandLeaves keeps each leaf's list index in LeafNode::transientData (ABI 9 and later)");
+
 void BandLeaves::rebuild(openvdb::FloatTree& tree, int scratchBuffers)
 {
     mLeaves.clear();
@@ -14,7 +17,8 @@ void BandLeaves::rebuild(openvdb::FloatTree& tree, int scratchBuffers)
 
     // Each leaf carries its index in OpenVDB's per-leaf transient slot, so a
     // neighbour found by the accessor names its index without a lookup
-    // table (every leaf of the tree is in the list).
+    // table (every leaf of the tree is in the list). The engine owns that
+    // slot of a front's leaves; it is valid until the tree's leaves change.
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, mLeaves.size(), 256),
                       [&](const tbb::blocked_range<std::size_t>& range) {
         for (std::size_t n = range.begin(); n < range.end(); ++n) {

@@ -3,6 +3,7 @@
 #include "CliSupport.h"
 
 #include <vdbseg/Error.h>
+#include <vdbseg/Shell.h>
 
 #include <cmath>
 #include <cstdlib>
@@ -96,9 +97,9 @@ std::map<std::string, std::string> SegmentationArguments::metadata(
     return {
         {"vdbseg_geometry", geometry.describe()},
         {"vdbseg_voxel_rule", voxelRule},
-        {"vdbseg_max_memory_bytes", resolved.maxMemoryBytes > 0
-                                        ? std::to_string(resolved.maxMemoryBytes)
-                                        : std::string("half the RAM")},
+        {"vdbseg_max_memory_bytes", std::to_string(resolved.maxMemoryBytes > 0
+                                                       ? resolved.maxMemoryBytes
+                                                       : defaultMemoryBudget())},
         {"vdbseg_speed_law", describe()},
         {"vdbseg_crease_concave_offset", number(resolved.creaseOffsets.concave)},
         {"vdbseg_crease_convex_offset", number(resolved.creaseOffsets.convex)},

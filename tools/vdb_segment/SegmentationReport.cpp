@@ -151,9 +151,14 @@ nlohmann::ordered_json segmentationReport(const std::filesystem::path& input,
         {"steps", evolution.steps},
         {"advected_voxels", evolution.advectedVoxels},
         {"reinitialized_voxels", evolution.reinitVoxels},
-        {"band_voxels_outside", evolution.outsideVoxels},
-        {"band_voxels_deep_inside", evolution.deepInsideVoxels},
-        {"band_voxels_on_other_fronts", evolution.otherFrontVoxels},
+        {"advected_outside", evolution.outsideVoxels},
+        {"advected_deep_inside", evolution.deepInsideVoxels},
+        {"advected_on_other_fronts", evolution.otherFrontVoxels},
+        {"pass_seconds",
+         {{"advection", evolution.advectionSeconds},
+          {"band_rebuild", evolution.bandRebuildSeconds},
+          {"trim", evolution.trimSeconds},
+          {"claims", evolution.claimSeconds}}},
         {"advected_voxels_per_second",
          result.seconds.evolution > 0 ? evolution.advectedVoxels / result.seconds.evolution : 0.0}};
     report["seconds"] = {{"geometry", result.seconds.geometry},
@@ -161,12 +166,7 @@ nlohmann::ordered_json segmentationReport(const std::filesystem::path& input,
                          {"grid", result.seconds.grid},
                          {"evolution", result.seconds.evolution},
                          {"cut", result.seconds.cut},
-                         {"working_set", result.seconds.workingSet},
-                         {"evolution_passes",
-                          {{"advection", evolution.advectionSeconds},
-                           {"band_rebuild", evolution.bandRebuildSeconds},
-                           {"trim", evolution.trimSeconds},
-                           {"claims", evolution.claimSeconds}}}};
+                         {"working_set", result.seconds.workingSet}};
     report["peak_memory_bytes"] = peakMemoryBytes();
     report["parameters"] = segmentation.metadata(geometry);
     return report;
