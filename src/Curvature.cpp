@@ -296,6 +296,8 @@ private:
     std::array<Sector, kMaxDirections> mSectors{};
 };
 
+} // namespace
+
 std::size_t resolveDirectionCount(const CurvatureOptions& options)
 {
     const bool paper = options.method == CurvatureMethod::Paper;
@@ -309,8 +311,6 @@ std::size_t resolveDirectionCount(const CurvatureOptions& options)
     }
     return count;
 }
-
-} // namespace
 
 const char* curvatureMethodName(CurvatureMethod method)
 {

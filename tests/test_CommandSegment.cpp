@@ -466,7 +466,7 @@ TEST(CommandSegment, ReportIsConsistentWithThePly)
     EXPECT_EQ(parameters["vdbseg_voxel_rule"], "1.5 mean spacings");
     EXPECT_EQ(parameters["vdbseg_max_memory_bytes"], "4294967296");
     const std::string geometry = parameters["vdbseg_geometry"];
-    for (const char* part : {"method fit", "default directions", "adaptive k 40",
+    for (const char* part : {"method fit", "8 directions", "adaptive k 40",
                              "input normals kept", "normal signs outward"}) {
         EXPECT_NE(geometry.find(part), std::string::npos) << geometry;
     }

@@ -68,6 +68,11 @@ struct CurvatureOptions
     bool fittedNormals = false;
 };
 
+/// @brief The number of tangent directions @a options estimate along: its
+///        `directions`, or the method's own count when that is 0.
+/// @throw ParameterError when the count is outside the method's range
+std::size_t resolveDirectionCount(const CurvatureOptions& options);
+
 /// @brief Principal curvatures of N points.
 ///
 /// Units: 1/world units for CurvatureMethod::Fit; for CurvatureMethod::Paper

@@ -16,9 +16,7 @@ GeometryOptions GeometryArguments::resolve() const
 
 std::string GeometryArguments::describe() const
 {
-    const std::size_t directions = geometry.curvature.directions;
-    return "method " + method + ", " +
-           (directions > 0 ? std::to_string(directions) : std::string("default")) +
+    return "method " + method + ", " + std::to_string(resolveDirectionCount(resolve().curvature)) +
            " directions, " + neighborhood + " k " + std::to_string(geometry.neighborhoods.k) +
            ", smoothing sigma " +
            (smooth > 0.f ? std::to_string(smooth) + " mean spacings" : std::string("none")) +
