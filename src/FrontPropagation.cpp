@@ -111,12 +111,23 @@ struct Front
     /// time since it last moved (FrontPropagator::step()).
     float ownSpeed = 1.f;
     float lag = 0.f;
-    std::size_t advected = 0;      ///< voxels advected in the current step
-    std::size_t reinitialized = 0; ///< voxels re-initialized in the current step
-    /// This front's share of FrontStatistics' composition and pass seconds,
-    /// kept apart while the fronts run concurrently.
+    /// This front's voxel counts and pass seconds of the current step, kept
+    /// apart while the fronts run concurrently (addWork()).
     FrontStatistics work;
 };
+
+/// Adds a front's counts and pass seconds of one step to the run's totals.
+void addWork(FrontStatistics& total, const FrontStatistics& work)
+{
+    total.advectedVoxels += work.advectedVoxels;
+    total.reinitVoxels += work.reinitVoxels;
+    total.outsideVoxels += work.outsideVoxels;
+    total.deepInsideVoxels += work.deepInsideVoxels;
+    total.otherFrontVoxels += work.otherFrontVoxels;
+    total.advectionSeconds += work.advectionSeconds;
+    total.bandRebuildSeconds += work.bandRebuildSeconds;
+    total.trimSeconds += work.trimSeconds;
+}
 
 using Clock = std::chrono::steady_clock;
 
@@ -257,6 +268,9 @@ struct FrontPropagator::Impl
         static constexpr float kNoRecord = -1.f;
     };
 
+    /// Engine time of a CFL step for fronts whose fastest frontier voxel has
+    /// normalized speed @a speed: the lockstep's (timeStep()) or a front's own.
+    float stepFor(float speed) const { return options.cfl / (options.speedScale * speed); }
     /// Advances @a front by @a advance voxels at full speed, no voxel
     /// faster than @a speedCap (normalized).
     void advect(Front& front, std::int32_t index, float advance, float speedCap,
@@ -488,7 +502,7 @@ void FrontPropagator::Impl::advect(Front& front, std::int32_t index, float advan
             return a;
         });
     leaves.commit(0);
-    front.advected += frontier.bandVoxels;
+    front.work.advectedVoxels += frontier.bandVoxels;
     front.work.outsideVoxels += frontier.outsideVoxels;
     front.work.deepInsideVoxels += frontier.deepInsideVoxels;
     front.work.otherFrontVoxels += frontier.otherFrontVoxels;
@@ -745,7 +759,7 @@ bool FrontPropagator::step()
     std::vector<std::size_t> moving;
     for (std::size_t i : running) {
         Front& front = impl.fronts[i];
-        const float ownStep = impl.options.cfl / (impl.options.speedScale * front.ownSpeed);
+        const float ownStep = impl.stepFor(front.ownSpeed);
         // Nor does waiting delay a stop: a front whose stop window would run
         // out within this step moves, and updateStopState() can stop it.
         const float waited = front.lag + dt;
@@ -783,7 +797,8 @@ bool FrontPropagator::step()
         start = Clock::now();
         BandSummary band = impl.trimBand(front, index, values);
         front.work.trimSeconds += secondsSince(start);
-        front.reinitialized += band.reinitVoxels;
+        front.work.reinitVoxels +=
+            band.reinitVoxels * static_cast<std::size_t>(impl.options.reinitIterations);
         front.pendingClaims = std::move(band.claims);
         if (band.minCurvature <= band.maxCurvature) {
             front.bandMin = band.minCurvature;
@@ -803,18 +818,8 @@ bool FrontPropagator::step()
     impl.time += dt;
     impl.statistics.time = static_cast<float>(impl.time);
     for (Front& front : impl.fronts) {
-        impl.statistics.advectedVoxels += front.advected;
-        impl.statistics.reinitVoxels +=
-            front.reinitialized * static_cast<std::size_t>(impl.options.reinitIterations);
-        front.advected = front.reinitialized = 0;
-        FrontStatistics& work = front.work;
-        impl.statistics.outsideVoxels += work.outsideVoxels;
-        impl.statistics.deepInsideVoxels += work.deepInsideVoxels;
-        impl.statistics.otherFrontVoxels += work.otherFrontVoxels;
-        impl.statistics.advectionSeconds += work.advectionSeconds;
-        impl.statistics.bandRebuildSeconds += work.bandRebuildSeconds;
-        impl.statistics.trimSeconds += work.trimSeconds;
-        work = FrontStatistics{};
+        addWork(impl.statistics, front.work);
+        front.work = FrontStatistics{};
     }
     const auto sizedFor = [&](float frontierSpeed, float last) {
         return std::min(1.f, std::max({frontierSpeed, 0.5f * last, impl.options.stopSpeed, 1e-3f}));
@@ -881,7 +886,7 @@ int FrontPropagator::maxSteps() const { return mImpl->maxSteps; }
 
 float FrontPropagator::timeStep() const
 {
-    return mImpl->options.cfl / (mImpl->options.speedScale * mImpl->stepSpeed);
+    return mImpl->stepFor(mImpl->stepSpeed);
 }
 
 double FrontPropagator::time() const { return mImpl->time; }

@@ -145,8 +145,7 @@ SegmentationResult segmentEveryPoint(const PointCloud& cloud, std::size_t inputP
                           double(shellOptions.voxelSize), double(result.geometry.meanSpacing), subset);
             throw ParameterError(message);
         }
-        shellOptions.maxMemoryBytes =
-            options.maxMemoryBytes != 0 ? options.maxMemoryBytes : defaultMemoryBudget();
+        shellOptions.maxMemoryBytes = resolveMemoryBudget(options.maxMemoryBytes);
         shellOptions.fronts = result.seeds.size();
         shell = buildShell(positions, shellOptions, interrupter);
         result.shellVoxels = shell->activeVoxelCount();

@@ -145,6 +145,11 @@ openvdb::MaskGrid::Ptr buildShell(const std::vector<Eigen::Vector3f>& positions,
     return shell;
 }
 
+std::size_t resolveMemoryBudget(std::size_t maxMemoryBytes)
+{
+    return maxMemoryBytes != 0 ? maxMemoryBytes : defaultMemoryBudget();
+}
+
 std::size_t defaultMemoryBudget()
 {
     const long pages = ::sysconf(_SC_PHYS_PAGES);

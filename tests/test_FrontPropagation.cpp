@@ -14,9 +14,9 @@
 #include <tbb/global_control.h>
 
 #include <algorithm>
-#include <tuple>
 #include <cmath>
 #include <set>
+#include <tuple>
 
 #include <vdbseg/Error.h>
 

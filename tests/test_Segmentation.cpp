@@ -8,6 +8,7 @@
 #include <vdbseg/Segmentation.h>
 #include <vdbseg/SegmentationMetrics.h>
 #include <vdbseg/Shapes.h>
+#include <vdbseg/Shell.h>
 #include <vdbseg/Subsample.h>
 
 #include <gtest/gtest.h>
@@ -380,6 +381,14 @@ TEST(FeatureNormals, StepAtASharpEdgeWherePcaNormalsRamp)
     EXPECT_THROW(estimateFeatureNormals(points, NeighborGraph{}, outward, spacing), ParameterError);
     EXPECT_THROW(estimateFeatureNormals(points, index, {}, spacing), ParameterError);
     EXPECT_THROW(estimateFeatureNormals(points, index, outward, 0.f), ParameterError);
+}
+
+// The budget the pipeline checks the grids against, and the report records.
+TEST(Segmentation, MemoryBudgetIsTheLimitGivenOrHalfTheMachinesMemory)
+{
+    EXPECT_EQ(resolveMemoryBudget(std::size_t(3) << 30), std::size_t(3) << 30);
+    EXPECT_EQ(resolveMemoryBudget(0), defaultMemoryBudget());
+    EXPECT_GT(defaultMemoryBudget(), std::size_t(64) << 20);
 }
 
 } // namespace

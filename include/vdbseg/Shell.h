@@ -74,4 +74,8 @@ openvdb::MaskGrid::Ptr buildShell(const std::vector<Eigen::Vector3f>& positions,
 /// @brief A default memory budget: half of the machine's physical memory.
 std::size_t defaultMemoryBudget();
 
+/// @brief The budget of a limit given in bytes: @a maxMemoryBytes, or
+///        defaultMemoryBudget() when it is 0 (not given).
+std::size_t resolveMemoryBudget(std::size_t maxMemoryBytes);
+
 } // namespace vdbseg

@@ -3,7 +3,6 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
-
 namespace vdbseg::levelset {
 
 static_assert(OPENVDB_ABI_VERSION_NUMBER >= 9,

@@ -97,9 +97,7 @@ std::map<std::string, std::string> SegmentationArguments::metadata(
     return {
         {"vdbseg_geometry", geometry.describe()},
         {"vdbseg_voxel_rule", voxelRule},
-        {"vdbseg_max_memory_bytes", std::to_string(resolved.maxMemoryBytes > 0
-                                                       ? resolved.maxMemoryBytes
-                                                       : defaultMemoryBudget())},
+        {"vdbseg_max_memory_bytes", std::to_string(resolveMemoryBudget(resolved.maxMemoryBytes))},
         {"vdbseg_speed_law", describe()},
         {"vdbseg_crease_concave_offset", number(resolved.creaseOffsets.concave)},
         {"vdbseg_crease_convex_offset", number(resolved.creaseOffsets.convex)},
