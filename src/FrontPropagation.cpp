@@ -5,6 +5,7 @@
 #include "levelset/BandDilation.h"
 #include "levelset/BandLeaves.h"
 #include "levelset/FaceNeighbours.h"
+#include "LendingPool.h"
 
 #include <openvdb/math/FiniteDifference.h>
 
@@ -101,7 +102,6 @@ constexpr std::size_t kLeafGrain = 8;
 struct Front
 {
     openvdb::FloatGrid::Ptr phi;
-    levelset::BandLeaves leaves;
     FrontReport report;
     std::vector<Claim> pendingClaims;
     float bandMin = 0.f, bandMax = 0.f; ///< m, M of the Band law
@@ -201,6 +201,11 @@ struct FrontPropagator::Impl
     std::vector<Front> fronts;
     std::vector<FrontReport> reports;
     FrontStatistics statistics;
+    // A front needs its leaf list only while it moves (each pass rebuilds
+    // it from the band), so the lists, whose scratch of three values per
+    // voxel of a band's leaves is most of what the evolution allocates, are
+    // lent to the fronts in flight instead of kept one per front.
+    detail::LendingPool<levelset::BandLeaves> leafLists;
 
     /// Normalized speed of the voxel at offset @a i of the leaf at @a origin.
     struct SpeedLookup
@@ -273,13 +278,14 @@ struct FrontPropagator::Impl
     float stepFor(float speed) const { return options.cfl / (options.speedScale * speed); }
     /// Advances @a front by @a advance voxels at full speed, no voxel
     /// faster than @a speedCap (normalized).
-    void advect(Front& front, std::int32_t index, float advance, float speedCap,
-                FrontierSummary& frontier);
+    void advect(Front& front, levelset::BandLeaves& leaves, std::int32_t index, float advance,
+                float speedCap, FrontierSummary& frontier);
     /// Grows and re-initializes the band; returns the scratch buffer that
     /// holds the new values.
-    int rebuildBand(Front& front);
-    int reinitialize(Front& front);
-    BandSummary trimBand(Front& front, std::int32_t index, int input);
+    int rebuildBand(Front& front, levelset::BandLeaves& leaves);
+    int reinitialize(Front& front, levelset::BandLeaves& leaves);
+    BandSummary trimBand(Front& front, const levelset::BandLeaves& leaves, std::int32_t index,
+                         int input);
     void applyClaims();
     void updateStopState(Front& front, const FrontierSummary& frontier, std::size_t claimed,
                          float dt);
@@ -412,10 +418,9 @@ void FrontPropagator::addSeed(const Eigen::Vector3f& position)
     impl.reports.push_back(impl.fronts.back().report);
 }
 
-void FrontPropagator::Impl::advect(Front& front, std::int32_t index, float advance, float speedCap,
-                                   FrontierSummary& frontier)
+void FrontPropagator::Impl::advect(Front& front, levelset::BandLeaves& leaves, std::int32_t index,
+                                   float advance, float speedCap, FrontierSummary& frontier)
 {
-    levelset::BandLeaves& leaves = front.leaves;
     leaves.rebuild(front.phi->tree(), 1);
     const float h = voxelSize;
     constexpr int kInput = levelset::BandLeaves::kLeafValues;
@@ -508,7 +513,7 @@ void FrontPropagator::Impl::advect(Front& front, std::int32_t index, float advan
     front.work.otherFrontVoxels += frontier.otherFrontVoxels;
 }
 
-int FrontPropagator::Impl::reinitialize(Front& front)
+int FrontPropagator::Impl::reinitialize(Front& front, levelset::BandLeaves& leaves)
 {
     // Russo & Smereka (2000): voxels next to the zero crossing are moved
     // towards their sub-voxel distance D = phi0 / |grad phi0|, every other
@@ -517,7 +522,6 @@ int FrontPropagator::Impl::reinitialize(Front& front)
     // phi0) for the others, computed in the first sweep from the same
     // neighbours, so that later sweeps only read it locally. The sweeps
     // ping-pong between scratch buffers 0 and 1; trimBand() commits.
-    levelset::BandLeaves& leaves = front.leaves;
     leaves.rebuild(front.phi->tree(), 3);
     const float h = voxelSize;
     const float step = 0.45f; // dt / h, below the 3-D Godunov limit 1 / sqrt(3)
@@ -559,7 +563,7 @@ int FrontPropagator::Impl::reinitialize(Front& front)
     return input;
 }
 
-int FrontPropagator::Impl::rebuildBand(Front& front)
+int FrontPropagator::Impl::rebuildBand(Front& front, levelset::BandLeaves& leaves)
 {
     // A voxel the band gains holds +-background until the sweep; it stays
     // in the band only if the sweep moves it inside, which one sweep does
@@ -574,13 +578,14 @@ int FrontPropagator::Impl::rebuildBand(Front& front)
     const float sourceLimit = options.reinitIterations == 1
                                   ? background - 0.57f * voxelSize
                                   : std::numeric_limits<float>::infinity();
-    levelset::dilateWithinShell(front.phi->tree(), front.leaves, shell->tree(), sourceLimit);
-    return reinitialize(front);
+    levelset::dilateWithinShell(front.phi->tree(), leaves, shell->tree(), sourceLimit);
+    return reinitialize(front, leaves);
 }
 
-BandSummary FrontPropagator::Impl::trimBand(Front& front, std::int32_t index, int input)
+BandSummary FrontPropagator::Impl::trimBand(Front& front, const levelset::BandLeaves& leaves,
+                                            std::int32_t index, int input)
 {
-    levelset::BandLeaves& leaves = front.leaves; // topology of the re-initialization
+    // leaves: the topology of the re-initialization
     const float gamma = background;
     BandSummary summary = tbb::parallel_reduce(
         tbb::blocked_range<std::size_t>(0, leaves.size(), kLeafGrain), BandSummary{},
@@ -788,14 +793,15 @@ bool FrontPropagator::step()
         const float advance = everyStep ? impl.options.cfl / impl.stepSpeed
                                         : elapsed[i] * impl.options.speedScale;
         const float speedCap = everyStep ? impl.stepSpeed : impl.options.cfl / advance;
+        const auto leaves = impl.leafLists.lend([] { return std::make_unique<levelset::BandLeaves>(); });
         Clock::time_point start = Clock::now();
-        impl.advect(front, index, advance, speedCap, frontiers[i]);
+        impl.advect(front, *leaves, index, advance, speedCap, frontiers[i]);
         front.work.advectionSeconds += secondsSince(start);
         start = Clock::now();
-        const int values = impl.rebuildBand(front);
+        const int values = impl.rebuildBand(front, *leaves);
         front.work.bandRebuildSeconds += secondsSince(start);
         start = Clock::now();
-        BandSummary band = impl.trimBand(front, index, values);
+        BandSummary band = impl.trimBand(front, *leaves, index, values);
         front.work.trimSeconds += secondsSince(start);
         front.work.reinitVoxels +=
             band.reinitVoxels * static_cast<std::size_t>(impl.options.reinitIterations);
