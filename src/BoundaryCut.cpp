@@ -4,17 +4,25 @@
 
 #include "BinaryEnergy.h"
 #include "GraphSearch.h"
+#include "LendingPool.h"
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_reduce.h>
+#include <tbb/task_arena.h>
+#include <tbb/task_group.h>
 
 #include <algorithm>
 #include <atomic>
+#include <cassert>
 #include <cmath>
+#include <deque>
 #include <limits>
+#include <memory>
 #include <numeric>
+#include <optional>
 #include <string>
+#include <thread>
 #include <utility>
 
 namespace vdbseg {
@@ -144,20 +152,20 @@ Zone buildZone(const CutContext& context, std::vector<std::uint32_t> points)
     return zone;
 }
 
-/// The zone's binary energies, one term per link (in the order of links).
-detail::BinaryEnergy binaryEnergyOn(const Zone& zone)
+/// The pairs of the zone's binary energies, one per link (in the order of links).
+std::vector<detail::BinaryEnergy::Pair> pairsOf(const Zone& zone)
 {
     std::vector<detail::BinaryEnergy::Pair> pairs;
     pairs.reserve(zone.links.size());
     for (const Zone::Link& link : zone.links) pairs.push_back({link.p, link.q});
-    return detail::BinaryEnergy(zone.size(), std::move(pairs));
+    return pairs;
 }
 
 /// Exact: x_p = 0 takes segment 0, x_p = 1 segment 1.
 std::vector<std::uint32_t> cutTwoSegments(const Zone& zone)
 {
     const auto n = static_cast<std::uint32_t>(zone.size());
-    detail::BinaryEnergy energy = binaryEnergyOn(zone);
+    detail::BinaryEnergy energy(zone.size(), pairsOf(zone));
     for (std::uint32_t p = 0; p < n; ++p) energy.addUnary(p, zone.rimCost(p, 0), zone.rimCost(p, 1));
     for (std::size_t i = 0; i < zone.links.size(); ++i) {
         const double w = zone.links[i].weight;
@@ -202,59 +210,203 @@ std::vector<std::uint32_t> initialSegments(const CutContext& context, const Zone
     return segmentOf;
 }
 
-/// Alpha-expansion (Boykov, Veksler & Zabih 2001) on the Potts energy of the
-/// zone, until a whole cycle over the segments lowers nothing.
+/// The order of alpha-expansion's moves (Boykov, Veksler & Zabih 2001):
+/// cycles over the segments until a whole cycle lowers nothing (or
+/// maxCycles). An expansion of alpha cannot lower the energy again until
+/// another move changed the labels: neither right after it failed, nor right
+/// after it succeeded (every alpha-expansion of its result is one of its
+/// input). Such moves are skipped; the result is the same, with fewer
+/// max-flows. A copy told of no success predicts the moves to come.
+class ExpansionSchedule
+{
+public:
+    ExpansionSchedule(std::size_t segments, int maxCycles) : mTriedAt(segments, -1), mMaxCycles(maxCycles) {}
+
+    /// The next segment to expand, or none: converged or out of cycles.
+    std::optional<std::uint32_t> next()
+    {
+        for (;;) {
+            if (!mInCycle) {
+                if (mCycles >= mMaxCycles || !mLoweredLastCycle) return std::nullopt;
+                ++mCycles;
+                mInCycle = true;
+                mNext = 0;
+                mLoweredThisCycle = false;
+            }
+            if (mNext == mTriedAt.size()) {
+                mInCycle = false;
+                mLoweredLastCycle = mLoweredThisCycle;
+                continue;
+            }
+            const auto alpha = static_cast<std::uint32_t>(mNext++);
+            if (mTriedAt[alpha] >= mLastChange) continue;
+            mTriedAt[alpha] = ++mMoves;
+            return alpha;
+        }
+    }
+    /// The move next() gave last lowered the energy.
+    void lowered()
+    {
+        mLoweredThisCycle = true;
+        mLastChange = mMoves;
+    }
+    int moves() const { return mMoves; }
+    int cycles() const { return mCycles; }
+    /// Once next() gave none: whether it stopped because a cycle lowered nothing.
+    bool converged() const { return !mLoweredLastCycle; }
+
+private:
+    std::vector<int> mTriedAt; ///< per segment: the move that last expanded it
+    int mMaxCycles;
+    int mLastChange = 0, mMoves = 0, mCycles = 0;
+    std::size_t mNext = 0;
+    bool mInCycle = false, mLoweredThisCycle = false, mLoweredLastCycle = true;
+};
+
+/// One expansion of a segment, solved once, by whichever thread takes it.
+/// The thread that runs alpha-expansion offers the moves that come after
+/// the current one if it lowers nothing (the labels are then the same) to
+/// threads with nothing else to do; should it lower the energy, the moves
+/// offered are dropped. Every move is solved from the labels the sequential
+/// order gives it, so the result does not depend on the threads.
+struct ExpansionMove
+{
+    enum State : int { Offered, Taken, Solved, Failed, Dropped };
+
+    explicit ExpansionMove(std::uint32_t segment) : alpha(segment) {}
+    const std::uint32_t alpha;
+    std::atomic<int> state{Offered};
+    std::vector<std::uint32_t> segmentOf; ///< the labels after the move
+    double energy = 0.0;                  ///< and their Eq. 15 energy
+
+    /// Claims the move; false when another thread has or it was dropped.
+    bool take()
+    {
+        int offered = Offered;
+        return state.compare_exchange_strong(offered, Taken);
+    }
+    void drop()
+    {
+        int offered = Offered;
+        state.compare_exchange_strong(offered, Dropped);
+    }
+    bool done() const
+    {
+        const int now = state.load(std::memory_order_acquire);
+        return now == Solved || now == Failed;
+    }
+};
+
+/// Solves @a move from the labels @a segmentOf with the flow graph @a energy.
+void solveExpansion(const Zone& zone, const std::vector<std::uint32_t>& segmentOf,
+                    detail::BinaryEnergy& energy, ExpansionMove& move)
+{
+    const auto n = static_cast<std::uint32_t>(zone.size());
+    const std::uint32_t alpha = move.alpha;
+    // x_p = 1: p switches to alpha; x_p = 0: p keeps its segment.
+    for (std::uint32_t p = 0; p < n; ++p) {
+        energy.addUnary(p, zone.rimCost(p, segmentOf[p]), zone.rimCost(p, alpha));
+    }
+    for (std::size_t i = 0; i < zone.links.size(); ++i) {
+        const Zone::Link& link = zone.links[i];
+        const std::uint32_t a = segmentOf[link.p], b = segmentOf[link.q];
+        const double w = link.weight;
+        energy.addPairwise(i, a != b ? w : 0.0, a != alpha ? w : 0.0, alpha != b ? w : 0.0, 0.0);
+    }
+    energy.minimize();
+    move.segmentOf.resize(n);
+    for (std::uint32_t p = 0; p < n; ++p) move.segmentOf[p] = energy.value(p) ? alpha : segmentOf[p];
+    move.energy = zone.energy(move.segmentOf);
+}
+
+/// Alpha-expansion on the Potts energy of the zone, in the order of
+/// ExpansionSchedule, with the moves ahead offered to idle threads.
 std::vector<std::uint32_t> expandSegments(const CutContext& context, const Zone& zone,
                                           int maxCycles, BoundaryZone& report,
                                           Interrupter* interrupter)
 {
-    const auto n = static_cast<std::uint32_t>(zone.size());
-    std::vector<std::uint32_t> segmentOf = initialSegments(context, zone);
-    double current = zone.energy(segmentOf);
-    std::vector<std::uint32_t> candidate(n);
-    // An expansion of alpha cannot lower the energy again until another move
-    // changed the labels: neither right after it failed, nor right after it
-    // succeeded (every alpha-expansion of its result is one of its input).
-    // Such moves are skipped; the result is the same, with fewer max-flows.
-    std::vector<int> triedAt(zone.segments.size(), -1);
-    int lastChange = 0;
-    int moves = 0;
-    bool lowered = true;
-    detail::BinaryEnergy move = binaryEnergyOn(zone);
-    for (report.expansionCycles = 0; report.expansionCycles < maxCycles && lowered;) {
-        ++report.expansionCycles;
-        lowered = false;
-        for (std::uint32_t alpha = 0; alpha < zone.segments.size(); ++alpha) {
-            if (triedAt[alpha] >= lastChange) continue;
-            checkInterrupt(interrupter);
-            triedAt[alpha] = ++moves;
-            // x_p = 1: p switches to alpha; x_p = 0: p keeps its segment.
-            for (std::uint32_t p = 0; p < n; ++p) {
-                move.addUnary(p, zone.rimCost(p, segmentOf[p]), zone.rimCost(p, alpha));
+    using Labels = std::shared_ptr<const std::vector<std::uint32_t>>;
+    Labels labels = std::make_shared<const std::vector<std::uint32_t>>(initialSegments(context, zone));
+    double current = zone.energy(*labels);
+    ExpansionSchedule schedule(zone.segments.size(), maxCycles);
+
+    detail::LendingPool<detail::BinaryEnergy> energies;
+    const auto solve = [&](const std::vector<std::uint32_t>& from, ExpansionMove& move) {
+        const auto energy = energies.lend(
+            [&] { return std::make_unique<detail::BinaryEnergy>(zone.size(), pairsOf(zone)); });
+        solveExpansion(zone, from, *energy, move);
+    };
+    // One move ahead per other thread: a thread busy with its own zones
+    // never takes one, as a thread runs its own tasks before it steals.
+    constexpr int kMostAhead = 4;
+    const auto ahead = static_cast<std::size_t>(
+        std::clamp(tbb::this_task_arena::max_concurrency() - 1, 0, kMostAhead));
+    std::deque<std::shared_ptr<ExpansionMove>> offered; // the moves after the current one, in order
+    tbb::task_group helpers;
+    struct WaitForHelpers
+    {
+        tbb::task_group& group;
+        ~WaitForHelpers() { group.wait(); } // they read the zone and the labels
+    } waitForHelpers{helpers};
+
+    while (const std::optional<std::uint32_t> alpha = schedule.next()) {
+        checkInterrupt(interrupter);
+        std::shared_ptr<ExpansionMove> move;
+        if (!offered.empty()) {
+            move = std::move(offered.front());
+            offered.pop_front();
+        } else {
+            move = std::make_shared<ExpansionMove>(*alpha);
+        }
+        assert(move->alpha == *alpha);
+        ExpansionSchedule future = schedule;
+        for (std::size_t i = 0; i < offered.size(); ++i) future.next();
+        while (offered.size() < ahead) {
+            const std::optional<std::uint32_t> later = future.next();
+            if (!later) break;
+            auto next = std::make_shared<ExpansionMove>(*later);
+            offered.push_back(next);
+            helpers.run([next, labels, &solve] {
+                if (!next->take()) return;
+                try {
+                    solve(*labels, *next);
+                    next->state.store(ExpansionMove::Solved, std::memory_order_release);
+                } catch (...) { // solved again by the thread that needs it, which then throws
+                    next->state.store(ExpansionMove::Failed, std::memory_order_release);
+                }
+            });
+        }
+        if (move->take()) {
+            solve(*labels, *move);
+        } else {
+            // Taken by a helper: solve the moves after it meanwhile.
+            while (!move->done()) {
+                const auto waiting = std::find_if(offered.begin(), offered.end(),
+                                                  [](const auto& later) { return later->take(); });
+                if (waiting == offered.end()) {
+                    std::this_thread::yield();
+                    continue;
+                }
+                solve(*labels, **waiting);
+                (*waiting)->state.store(ExpansionMove::Solved, std::memory_order_release);
             }
-            for (std::size_t i = 0; i < zone.links.size(); ++i) {
-                const Zone::Link& link = zone.links[i];
-                const std::uint32_t a = segmentOf[link.p], b = segmentOf[link.q];
-                const double w = link.weight;
-                move.addPairwise(i, a != b ? w : 0.0, a != alpha ? w : 0.0, alpha != b ? w : 0.0, 0.0);
-            }
-            move.minimize();
-            for (std::uint32_t p = 0; p < n; ++p) candidate[p] = move.value(p) ? alpha : segmentOf[p];
-            // The move is optimal, so it never raises the energy; accept it
-            // only when it lowers it by more than rounding, so that equal
-            // labelings cannot alternate.
-            const double energy = zone.energy(candidate);
-            if (energy < current - 1e-9 * (1.0 + current)) {
-                segmentOf.swap(candidate);
-                current = energy;
-                lowered = true;
-                lastChange = moves;
-            }
+            if (move->state.load(std::memory_order_acquire) == ExpansionMove::Failed) solve(*labels, *move);
+        }
+        // The move is optimal, so it never raises the energy; accept it only
+        // when it lowers it by more than rounding, so that equal labelings
+        // cannot alternate.
+        if (move->energy < current - 1e-9 * (1.0 + current)) {
+            current = move->energy;
+            labels = std::make_shared<const std::vector<std::uint32_t>>(std::move(move->segmentOf));
+            schedule.lowered();
+            for (const auto& stale : offered) stale->drop();
+            offered.clear();
         }
     }
-    report.converged = !lowered;
-    report.maxFlows = moves;
-    return segmentOf;
+    report.expansionCycles = schedule.cycles();
+    report.converged = schedule.converged();
+    report.maxFlows = schedule.moves();
+    return *labels;
 }
 
 void requireSizes(std::size_t n, const std::vector<Eigen::Vector3f>& normals,

@@ -343,7 +343,34 @@ TEST(BoundaryCut, SameResultWhateverTheThreadCount)
         ASSERT_EQ(results[r].statistics.zones.size(), results[0].statistics.zones.size());
         for (std::size_t z = 0; z < results[0].statistics.zones.size(); ++z) {
             EXPECT_EQ(results[r].statistics.zones[z].cutCost, results[0].statistics.zones[z].cutCost);
+            EXPECT_EQ(results[r].statistics.zones[z].maxFlows, results[0].statistics.zones[z].maxFlows);
         }
+    }
+}
+
+TEST(BoundaryCut, MovesSolvedAheadGiveTheSequentialResult)
+{
+    // One six-segment zone and nothing else to do: with more than one
+    // thread the idle ones solve the coming expansions from the current
+    // labels, and those of a move that lowers the energy must be dropped.
+    // Every figure of the run equals the one-thread run's.
+    const vdbseg::test::SyntheticSurface cube = vdbseg::test::sampleCubeSurface(30, 0.3f, 5);
+    const CutProblem problem = makeCubeProblem(cube);
+    std::vector<BoundaryCutResult> results;
+    for (int threads : {1, 2, 4}) {
+        const tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
+        results.push_back(problem.run());
+    }
+    const vdbseg::BoundaryZone& sequential = results[0].statistics.zones.at(0);
+    ASSERT_EQ(sequential.resolution, ZoneResolution::AlphaExpansion);
+    EXPECT_GT(sequential.maxFlows, 6); // more than one cycle: some moves lowered nothing
+    for (std::size_t r = 1; r < results.size(); ++r) {
+        EXPECT_EQ(results[r].labels, results[0].labels);
+        const vdbseg::BoundaryZone& zone = results[r].statistics.zones.at(0);
+        EXPECT_EQ(zone.cutCost, sequential.cutCost);
+        EXPECT_EQ(zone.maxFlows, sequential.maxFlows);
+        EXPECT_EQ(zone.expansionCycles, sequential.expansionCycles);
+        EXPECT_EQ(zone.converged, sequential.converged);
     }
 }
 
