@@ -10,6 +10,7 @@
 #include <tbb/global_control.h>
 
 #include <cmath>
+#include <limits>
 #include <random>
 #include <set>
 
@@ -41,24 +42,44 @@ NeighborGraph knnGraph(const std::vector<Eigen::Vector3f>& positions, std::size_
     return vdbseg::computeKNearestGraph(index, positions, k);
 }
 
+/// The rows of @a graph cut to their first @a k entries (the k nearest,
+/// as the library's graphs list closest first): the cut's graph before it
+/// is symmetrized (BoundaryCutOptions::neighbors).
+NeighborGraph firstNeighbors(const NeighborGraph& graph, std::size_t k)
+{
+    NeighborGraph cut;
+    cut.offsets.push_back(0);
+    for (std::size_t p = 0; p < graph.size(); ++p) {
+        const std::size_t end = graph.offsets[p] + std::min(graph.degree(p), k);
+        for (std::size_t e = graph.offsets[p]; e < end; ++e) {
+            cut.indices.push_back(graph.indices[e]);
+            if (!graph.distances.empty()) cut.distances.push_back(graph.distances[e]);
+        }
+        cut.offsets.push_back(cut.indices.size());
+    }
+    return cut;
+}
+
 /// Eq. 15 written out independently of the library: the energy of @a labels
-/// summed over the undirected edges of the symmetrized graph with an end in
-/// the zone (the unlabeled points), avg d over every edge the input graph
-/// lists.
-double referenceEnergy(const CutProblem& problem, const std::vector<std::int32_t>& labels)
+/// summed over the undirected edges of the symmetrized cut graph (each row's
+/// first @a neighbors entries) with an end in the zone (the unlabeled
+/// points), avg d over every edge those rows list.
+double referenceEnergy(const CutProblem& problem, const std::vector<std::int32_t>& labels,
+                       std::size_t neighbors = BoundaryCutOptions{}.neighbors)
 {
     const auto deviation = [&](std::size_t p, std::size_t q) {
         const double cosine = problem.normals[p].normalized().dot(problem.normals[q].normalized());
         return 1.0 - std::clamp(cosine, -1.0, 1.0);
     };
+    const NeighborGraph listed = firstNeighbors(problem.graph, neighbors);
     double sum = 0.0;
-    for (std::size_t p = 0; p < problem.graph.size(); ++p) {
-        for (std::size_t e = problem.graph.offsets[p]; e < problem.graph.offsets[p + 1]; ++e) {
-            sum += deviation(p, problem.graph.indices[e]);
+    for (std::size_t p = 0; p < listed.size(); ++p) {
+        for (std::size_t e = listed.offsets[p]; e < listed.offsets[p + 1]; ++e) {
+            sum += deviation(p, listed.indices[e]);
         }
     }
-    const double mean = sum / static_cast<double>(problem.graph.indices.size());
-    const NeighborGraph symmetric = vdbseg::symmetrizeNeighborGraph(problem.graph);
+    const double mean = sum / static_cast<double>(listed.indices.size());
+    const NeighborGraph symmetric = vdbseg::symmetrizeNeighborGraph(listed);
     double energy = 0.0;
     for (std::size_t p = 0; p < symmetric.size(); ++p) {
         for (std::size_t e = symmetric.offsets[p]; e < symmetric.offsets[p + 1]; ++e) {
@@ -188,6 +209,15 @@ TEST(BoundaryCut, TwoPlanesAreCutAlongTheCrease)
     // At most the points within one spacing of the crease (2 rows of 50).
     EXPECT_LE(wrong, 100u);
     EXPECT_NEAR(statistics.totalCutCost, referenceEnergy(roof.problem, result.labels), 1e-9);
+
+    // The cut's graph is the rows' first BoundaryCutOptions::neighbors
+    // entries (8 of the 12 here), or the whole rows with 0.
+    BoundaryCutOptions wholeRows;
+    wholeRows.neighbors = 0;
+    const BoundaryCutResult whole = roof.problem.run(wholeRows);
+    const std::size_t all = std::numeric_limits<std::size_t>::max();
+    EXPECT_NEAR(whole.statistics.totalCutCost, referenceEnergy(roof.problem, whole.labels, all), 1e-9);
+    EXPECT_GT(std::abs(whole.statistics.totalCutCost - statistics.totalCutCost), 1e-3);
 }
 
 /// The cube with face labels away from the edges; face f is left unlabeled

@@ -57,11 +57,12 @@ struct BoundaryCutOptions
     /// The cut's graph: each point with the first this many entries of its
     /// row of the neighbour graph (its nearest, for the library's graphs,
     /// which list closest first), symmetrized; 0: the whole rows. Fewer
-    /// edges make each max-flow cheaper: on the generated shapes 12
-    /// neighbours cut up to 4.7 times faster than the about 40 of the
-    /// default neighbourhoods, with the same Rand index errors to 0.0002
-    /// (docs/boundary-cut.md, "Neighbours of the cut").
-    std::size_t neighbors = 12;
+    /// edges make each max-flow cheaper: on the generated shapes 8
+    /// neighbours cut 6 to 12 times faster than the about 40 of the default
+    /// neighbourhoods where the cut has work, and up to 1.9 times faster than
+    /// 12, with Rand index errors within 0.0008 of 12's (docs/boundary-cut.md,
+    /// "Neighbours of the cut").
+    std::size_t neighbors = 8;
 };
 
 /// @brief How a zone was resolved.
