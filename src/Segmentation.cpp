@@ -7,10 +7,13 @@
 
 #include "GeometryKernels.h"
 
+#include <tbb/task_group.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 
 namespace vdbseg {
 
@@ -82,6 +85,14 @@ SegmentationResult segmentEveryPoint(const PointCloud& cloud, std::size_t inputP
     const std::vector<Eigen::Vector3f>& positions = cloud.positions;
     std::vector<float> seedStrength; // N values: where automatic seeds look for flat regions
 
+    // The k-d tree over the cloud's own order (seeds, the voxels' nearest
+    // samples) is built on one thread; building it as a task while the
+    // geometry stage runs lets a thread the geometry leaves idle (its own
+    // serial k-d tree and sort) do it.
+    std::optional<NeighborIndex> index;
+    tbb::task_group indexing;
+    indexing.run([&] { index.emplace(positions); });
+
     {
         StageTimer timer(result.seconds.geometry);
         GeometryOptions geometryOptions = options.geometry;
@@ -110,11 +121,11 @@ SegmentationResult segmentEveryPoint(const PointCloud& cloud, std::size_t inputP
         }
     }
 
-    const NeighborIndex index(positions);
+    indexing.wait();
     {
         StageTimer timer(result.seconds.seeds);
         ScopedOperation operation(interrupter, "seeds");
-        result.seeds = selectSeeds(seedSpec, positions, index, result.geometry.neighbors,
+        result.seeds = selectSeeds(seedSpec, positions, *index, result.geometry.neighbors,
                                    seedStrength, options.seedPlacement, interrupter);
     }
 
@@ -149,7 +160,7 @@ SegmentationResult segmentEveryPoint(const PointCloud& cloud, std::size_t inputP
         shellOptions.fronts = result.seeds.size();
         shell = buildShell(positions, shellOptions, interrupter);
         result.shellVoxels = shell->activeVoxelCount();
-        const openvdb::Int32Grid::Ptr nearest = buildNearestSampleGrid(*shell, index, interrupter);
+        const openvdb::Int32Grid::Ptr nearest = buildNearestSampleGrid(*shell, *index, interrupter);
         result.curvatureField = extendPointValues(*nearest, result.speedCurvature, "curvature");
     }
 
