@@ -43,7 +43,7 @@ test: build
 # Every BENCH_* variable given to make reaches tests/benchmarks/run_suite.sh,
 # which lists them.
 export BENCH_SIZES BENCH_THREADS BENCH_ALL_THREADS_MAX BENCH_SHAPE BENCH_QUALITY_POINTS BENCH_PCL_SIZES \
-       BENCH_SHOWCASE_POINTS BENCH_SCANS BENCH_DOCS BENCH_OUT
+       BENCH_SHOWCASE_POINTS BENCH_SCANS BENCH_SCALING_ROUNDS BENCH_BUNNY_RUNS BENCH_DOCS BENCH_OUT
 bench: configure
 	cmake --build --preset $(PRESET) -j $(JOBS) --target bench_suite_programs
 	BUILD_DIR=$(BUILD_DIR) tests/benchmarks/run_suite.sh

@@ -99,6 +99,26 @@ if(found EQUAL -1)
   message(FATAL_ERROR "goals.md lacks the line\n  ${line}\nit reads:\n${goals}")
 endif()
 
+# With the suite's repeated bunny runs, the bunny goal is their median
+# (0.45, 0.62, 0.48, 0.55, 0.47 s: 0.48 s, met, though the showcase's one
+# run above read 0.4 s and one of these 0.62 s); a failed run does not count.
+set(runs "")
+foreach(seconds 0.45 0.62 0.48 0.55 0.47)
+  string(APPEND runs "{\"name\":\"bunny\",\"seconds\":${seconds},\"exit_code\":0}\n")
+endforeach()
+string(APPEND runs "{\"name\":\"bunny\",\"seconds\":0.01,\"exit_code\":1}\n")
+file(WRITE "${WORK_DIR}/bunny_runs.jsonl" "${runs}")
+run_checked("${BENCH_REPORT}" collect -o "${WORK_DIR}/bunny.json" --set "date=2000-01-01"
+  --records "showcase=${WORK_DIR}/showcase.jsonl" --records "bunny_runs=${WORK_DIR}/bunny_runs.jsonl")
+file(WRITE "${WORK_DIR}/bunny.md" "<!-- bench:goals -->\n<!-- /bench:goals -->\n")
+run_checked("${BENCH_REPORT}" tables --results "${WORK_DIR}/bunny.json" --doc "${WORK_DIR}/bunny.md")
+file(READ "${WORK_DIR}/bunny.md" bunny)
+set(line "| bunny, 12 seeds: whole `segment` command, read to write | <= 0.5 s | 0.480 s (median of 5 runs, 0.450-0.620 s), 10.0% unlabeled before the cut | - | yes |")
+string(FIND "${bunny}" "${line}" found)
+if(found EQUAL -1)
+  message(FATAL_ERROR "bunny.md lacks the line\n  ${line}\nit reads:\n${bunny}")
+endif()
+
 # A block the generator does not know is an error, and the page is left as it was.
 file(WRITE "${WORK_DIR}/unknown.md" "<!-- bench:nonsense -->\n<!-- /bench:nonsense -->\n")
 execute_process(COMMAND "${BENCH_REPORT}" tables --results "${WORK_DIR}/results.json" --doc "${WORK_DIR}/unknown.md"

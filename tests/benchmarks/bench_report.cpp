@@ -432,8 +432,19 @@ std::string goalsTable(const Results& results)
                    percent(number(*bunnyPcl, "unlabeled")) + " unlabeled";
     }
     if (bunny) {
-        const double s = number(*bunny, "seconds");
+        // Judged on the median of the repeated runs when the suite made
+        // them (BENCH_BUNNY_RUNS), else on the showcase's one run.
+        std::vector<double> runs;
+        for (const Json& row : results.rows("bunny_runs")) {
+            if (row.value("exit_code", 1) == 0) runs.push_back(number(row, "seconds"));
+        }
+        const double s = runs.empty() ? number(*bunny, "seconds") : median(runs);
         std::string measured = seconds(s) + " s";
+        if (!runs.empty()) {
+            measured += " (median of " + std::to_string(runs.size()) + " runs, " +
+                        seconds(*std::min_element(runs.begin(), runs.end())) + "-" +
+                        seconds(*std::max_element(runs.begin(), runs.end())) + " s)";
+        }
         if (bunny->contains("report")) {
             const Json& report = bunny->at("report");
             const double points = std::max(1.0, report.value("points", 1.0));

@@ -17,6 +17,7 @@
 #   BENCH_PCL_SIZES       sizes PCL's region growing is timed on (BENCH_SIZES)
 #   BENCH_SHOWCASE_POINTS points of the generated showcase clouds (100000)
 #   BENCH_SCALING_ROUNDS  rounds of 1 and 2 threads for the thread goal (5)
+#   BENCH_BUNNY_RUNS      timed runs of the bunny command for its goal (7)
 #   BENCH_SCANS           1: also the scans of the data folder; 0: not (1)
 #   BENCH_DOCS            1: update the docs and pictures; 0: records only (1)
 #   VDBSEG_DATA_DIR       the scans (../shared/data beside the checkout)
@@ -36,6 +37,9 @@ BENCH_SHOWCASE_POINTS=${BENCH_SHOWCASE_POINTS:-100000}
 BENCH_SCALING_ROUNDS=${BENCH_SCALING_ROUNDS:-5}
 [[ "$BENCH_SCALING_ROUNDS" =~ ^[0-9]+$ ]] ||
   { echo "run_suite.sh: BENCH_SCALING_ROUNDS must be a whole number, got '$BENCH_SCALING_ROUNDS'" >&2; exit 1; }
+BENCH_BUNNY_RUNS=${BENCH_BUNNY_RUNS:-7}
+[[ "$BENCH_BUNNY_RUNS" =~ ^[0-9]+$ ]] ||
+  { echo "run_suite.sh: BENCH_BUNNY_RUNS must be a whole number, got '$BENCH_BUNNY_RUNS'" >&2; exit 1; }
 BENCH_SCANS=${BENCH_SCANS:-1}
 BENCH_DOCS=${BENCH_DOCS:-1}
 DATA_DIR=${VDBSEG_DATA_DIR:-../shared/data}
@@ -156,6 +160,14 @@ showcase() {
 if [ -f "$DATA_DIR/bun_zipper.ply" ]; then
   showcase bunny "$DATA_DIR/bun_zipper.ply" "--view 20,15" -- \
     --seeds-file tests/benchmarks/bunny_seeds.txt
+  # The bunny's speed goal is judged on the median of several runs of the
+  # same command: one run on this VM lands anywhere in a band of +-10%.
+  : > "$BENCH_OUT/bunny_runs.jsonl"
+  for _ in $(seq "$BENCH_BUNNY_RUNS"); do
+    run "$BENCH/bench_report" time --json "$BENCH_OUT/bunny_runs.jsonl" --name bunny -- \
+      "$CLI" segment "$DATA_DIR/bun_zipper.ply" -o "$SHOW/bunny_run.ply" --quiet \
+      --seeds-file tests/benchmarks/bunny_seeds.txt
+  done
 else
   echo "(bunny $DATA_DIR/bun_zipper.ply not present: its showcase is skipped)"
 fi
@@ -168,7 +180,7 @@ showcase bracket "$SHOW/bracket_input.ply" "--up z --view 35,30" -- --auto-seeds
 
 section "results"
 records=()
-for section in segmentation scaling quality pcl showcase; do
+for section in segmentation scaling quality pcl showcase bunny_runs; do
   key=$section
   [ "$section" = pcl ] && key=pcl_region_growing
   records+=(--records "$key=$BENCH_OUT/$section.jsonl")
