@@ -31,8 +31,9 @@ struct PointListAdaptor
 // about 1 + 2t (a little more on curved or slanted surfaces).
 constexpr double kDilationGrowthPerLayer = 2.3;
 // Bytes per shell voxel of the fixed grids (shell mask, nearest sample,
-// curvature, speed, owner) and of one front's band with its two auxiliary
-// buffers, leaf overhead included.
+// curvature, speed, owner) and of one front's band with its scratch
+// buffers, leaf overhead included: an upper bound, since the scratch is lent
+// only to the fronts that move at once (FrontPropagation.cpp).
 constexpr double kBytesPerShellVoxel = 20.0;
 constexpr double kBytesPerBandVoxel = 24.0;
 // Bands of different fronts overlap only near their common boundaries, so
