@@ -18,10 +18,7 @@ namespace vdbseg {
 
 namespace {
 
-// Points whose k-th neighbour distance gives the adaptive radius' median:
-// within 0.1% of the median over every point on the scans measured
-// (docs/geometry.md), at a quarter of 10,000's cost.
-constexpr std::size_t kRadiusSampleSize = 2500;
+constexpr std::size_t kRadiusSampleSize = 10000;
 
 void checkNeighborCount(std::size_t k, std::size_t n)
 {

@@ -64,9 +64,8 @@ Neighborhoods computeNeighborhoods(const NeighborIndex& index,
                                    Interrupter* interrupter = nullptr);
 
 /// @brief The radius R of the adaptive rule: the median, over a fixed sample
-///        of at most 2,500 points (a regular stride through @a positions), of
-///        the distance from a point to its k-th nearest other point (world
-///        units).
+///        of at most 10,000 points, of the distance from a point to its k-th
+///        nearest other point (world units).
 /// @param k  at least 1 and less than N
 /// @throw ParameterError when k is out of range
 float estimateNeighborhoodRadius(const NeighborIndex& index,
