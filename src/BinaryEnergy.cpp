@@ -121,6 +121,19 @@ void BinaryEnergy::addPairwise(std::size_t pair, double e00, double e01, double 
 
 double BinaryEnergy::minimize()
 {
+    // The terms are cleared however the max-flow ends: an energy lent again
+    // after an exception must start from nothing (LendingPool).
+    struct ClearTerms
+    {
+        BinaryEnergy& energy;
+        ~ClearTerms()
+        {
+            std::fill(energy.mCost0.begin(), energy.mCost0.end(), 0.0);
+            std::fill(energy.mCost1.begin(), energy.mCost1.end(), 0.0);
+            std::fill(energy.mPairWeight.begin(), energy.mPairWeight.end(), 0.0);
+            energy.mConstant = 0.0;
+        }
+    } clearTerms{*this};
     FlowGraph& flow = *mGraph;
     const std::size_t n = mCost0.size();
     double constant = mConstant;
@@ -146,11 +159,6 @@ double BinaryEnergy::minimize()
     for (std::size_t p = 0; p < n; ++p) {
         mValue[p] = graph[static_cast<Index>(p)].color == bg::black_color ? 0 : 1;
     }
-
-    std::fill(mCost0.begin(), mCost0.end(), 0.0);
-    std::fill(mCost1.begin(), mCost1.end(), 0.0);
-    std::fill(mPairWeight.begin(), mPairWeight.end(), 0.0);
-    mConstant = 0.0;
     return constant + maxFlow;
 }
 

@@ -7,6 +7,7 @@
 #include "LendingPool.h"
 
 #include <tbb/blocked_range.h>
+#include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_reduce.h>
 #include <tbb/task_arena.h>
@@ -271,28 +272,28 @@ private:
 /// order gives it, so the result does not depend on the threads.
 struct ExpansionMove
 {
-    enum State : int { Offered, Taken, Solved, Failed, Dropped };
+    enum State { Offered, Taken, Solved, Failed, Dropped };
 
     explicit ExpansionMove(std::uint32_t segment) : alpha(segment) {}
     const std::uint32_t alpha;
-    std::atomic<int> state{Offered};
+    std::atomic<State> state{Offered};
     std::vector<std::uint32_t> segmentOf; ///< the labels after the move
     double energy = 0.0;                  ///< and their Eq. 15 energy
 
     /// Claims the move; false when another thread has or it was dropped.
     bool take()
     {
-        int offered = Offered;
+        State offered = Offered;
         return state.compare_exchange_strong(offered, Taken);
     }
     void drop()
     {
-        int offered = Offered;
+        State offered = Offered;
         state.compare_exchange_strong(offered, Dropped);
     }
     bool done() const
     {
-        const int now = state.load(std::memory_order_acquire);
+        const State now = state.load(std::memory_order_acquire);
         return now == Solved || now == Failed;
     }
 };
@@ -336,29 +337,45 @@ std::vector<std::uint32_t> expandSegments(const CutContext& context, const Zone&
             [&] { return std::make_unique<detail::BinaryEnergy>(zone.size(), pairsOf(zone)); });
         solveExpansion(zone, from, *energy, move);
     };
-    // One move ahead per other thread: a thread busy with its own zones
-    // never takes one, as a thread runs its own tasks before it steals.
+    // One move ahead per other thread the run may use (the arena's size,
+    // bounded by tbb::global_control as --threads sets it). Offering costs
+    // a thread that has zones of its own nothing: it runs its own tasks
+    // before it steals.
     constexpr int kMostAhead = 4;
-    const auto ahead = static_cast<std::size_t>(
-        std::clamp(tbb::this_task_arena::max_concurrency() - 1, 0, kMostAhead));
+    const int threads = std::min(tbb::this_task_arena::max_concurrency(),
+                                 static_cast<int>(tbb::global_control::active_value(
+                                     tbb::global_control::max_allowed_parallelism)));
+    const auto ahead = static_cast<std::size_t>(std::clamp(threads - 1, 0, kMostAhead));
     std::deque<std::shared_ptr<ExpansionMove>> offered; // the moves after the current one, in order
     tbb::task_group helpers;
+    // The helpers read the zone and the labels: they end before those do.
+    // Moves not yet taken are dropped first, so that an exception (an
+    // interrupt) waits for the max-flows already running only.
     struct WaitForHelpers
     {
         tbb::task_group& group;
-        ~WaitForHelpers() { group.wait(); } // they read the zone and the labels
-    } waitForHelpers{helpers};
+        std::deque<std::shared_ptr<ExpansionMove>>& offered;
+        ~WaitForHelpers()
+        {
+            for (const auto& move : offered) move->drop();
+            group.wait();
+        }
+    } waitForHelpers{helpers, offered};
 
     while (const std::optional<std::uint32_t> alpha = schedule.next()) {
         checkInterrupt(interrupter);
         std::shared_ptr<ExpansionMove> move;
-        if (!offered.empty()) {
+        if (!offered.empty() && offered.front()->alpha == *alpha) {
             move = std::move(offered.front());
             offered.pop_front();
         } else {
+            // Only a wrong prediction gets here (asserted in debug builds);
+            // the move is then solved afresh, with no move offered before it.
+            assert(offered.empty());
+            for (const auto& stale : offered) stale->drop();
+            offered.clear();
             move = std::make_shared<ExpansionMove>(*alpha);
         }
-        assert(move->alpha == *alpha);
         ExpansionSchedule future = schedule;
         for (std::size_t i = 0; i < offered.size(); ++i) future.next();
         while (offered.size() < ahead) {
@@ -379,7 +396,9 @@ std::vector<std::uint32_t> expandSegments(const CutContext& context, const Zone&
         if (move->take()) {
             solve(*labels, *move);
         } else {
-            // Taken by a helper: solve the moves after it meanwhile.
+            // Taken by a helper: solve the moves after it meanwhile, and
+            // yield the core (to that helper, on a busy machine) when none
+            // is left.
             while (!move->done()) {
                 const auto waiting = std::find_if(offered.begin(), offered.end(),
                                                   [](const auto& later) { return later->take(); });

@@ -284,6 +284,9 @@ struct FrontPropagator::Impl
     /// holds the new values.
     int rebuildBand(Front& front, levelset::BandLeaves& leaves);
     int reinitialize(Front& front, levelset::BandLeaves& leaves);
+    /// Trims the band to +-background from the values in scratch buffer
+    /// @a input of @a leaves (the re-initialization's leaf list) and
+    /// collects the claims and the band's m and M.
     BandSummary trimBand(Front& front, const levelset::BandLeaves& leaves, std::int32_t index,
                          int input);
     void applyClaims();
@@ -585,7 +588,6 @@ int FrontPropagator::Impl::rebuildBand(Front& front, levelset::BandLeaves& leave
 BandSummary FrontPropagator::Impl::trimBand(Front& front, const levelset::BandLeaves& leaves,
                                             std::int32_t index, int input)
 {
-    // leaves: the topology of the re-initialization
     const float gamma = background;
     BandSummary summary = tbb::parallel_reduce(
         tbb::blocked_range<std::size_t>(0, leaves.size(), kLeafGrain), BandSummary{},

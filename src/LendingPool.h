@@ -13,7 +13,9 @@
 namespace vdbseg::detail {
 
 /// @brief A free list of objects of type T. Which object a task gets must
-///        not change any result: the tasks write what they read.
+///        not change any result: a task writes every value of its object
+///        before it reads it, and an object goes back clean even when the
+///        task throws.
 template <typename T>
 class LendingPool
 {
@@ -37,7 +39,7 @@ public:
     /// @brief A free object, or make() (returning std::unique_ptr<T>) when
     ///        every one is on loan. Thread-safe.
     template <typename Make>
-    Lease lend(const Make& make)
+    [[nodiscard]] Lease lend(const Make& make)
     {
         std::unique_ptr<T> object;
         {

@@ -13,6 +13,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <exception>
 #include <optional>
 
 namespace vdbseg {
@@ -89,9 +90,18 @@ SegmentationResult segmentEveryPoint(const PointCloud& cloud, std::size_t inputP
     // samples) is built on one thread; building it as a task while the
     // geometry stage runs lets a thread the geometry leaves idle (its own
     // serial k-d tree and sort) do it.
+    // Its exception is kept for after wait(): the task group's destructor
+    // would rethrow it while the geometry's own exception unwinds.
     std::optional<NeighborIndex> index;
+    std::exception_ptr indexFailure;
     tbb::task_group indexing;
-    indexing.run([&] { index.emplace(positions); });
+    indexing.run([&] {
+        try {
+            index.emplace(positions);
+        } catch (...) {
+            indexFailure = std::current_exception();
+        }
+    });
 
     {
         StageTimer timer(result.seconds.geometry);
@@ -122,6 +132,7 @@ SegmentationResult segmentEveryPoint(const PointCloud& cloud, std::size_t inputP
     }
 
     indexing.wait();
+    if (indexFailure) std::rethrow_exception(indexFailure);
     {
         StageTimer timer(result.seconds.seeds);
         ScopedOperation operation(interrupter, "seeds");

@@ -32,8 +32,9 @@ struct PointListAdaptor
 constexpr double kDilationGrowthPerLayer = 2.3;
 // Bytes per shell voxel of the fixed grids (shell mask, nearest sample,
 // curvature, speed, owner) and of one front's band with its scratch
-// buffers, leaf overhead included: an upper bound, since the scratch is lent
-// only to the fronts that move at once (FrontPropagation.cpp).
+// buffers, leaf overhead included. The scratch is lent only to the fronts
+// that move at once (FrontPropagation.cpp); the estimate still counts one
+// list per front, each the size of its own band.
 constexpr double kBytesPerShellVoxel = 20.0;
 constexpr double kBytesPerBandVoxel = 24.0;
 // Bands of different fronts overlap only near their common boundaries, so

@@ -95,8 +95,9 @@ struct BoundaryZone
     double cutCost = 0.0;
     /// Cycles over the labels alpha-expansion ran (0 for other resolutions).
     int expansionCycles = 0;
-    /// Max-flow problems solved for the zone (1 for a min cut; one per
-    /// expansion move for alpha-expansion).
+    /// Max-flow problems of the zone's sequential order: 1 for a min cut,
+    /// one per expansion move for alpha-expansion, as on one thread (moves
+    /// solved ahead by other threads and then dropped do not count).
     int maxFlows = 0;
     /// False when alpha-expansion hit maxExpansionCycles before converging.
     bool converged = true;

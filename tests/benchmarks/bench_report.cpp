@@ -434,9 +434,14 @@ std::string goalsTable(const Results& results)
     if (bunny) {
         // Judged on the median of the repeated runs when the suite made
         // them (BENCH_BUNNY_RUNS), else on the showcase's one run.
+        const std::vector<Json> repeated = results.rows("bunny_runs");
         std::vector<double> runs;
-        for (const Json& row : results.rows("bunny_runs")) {
+        for (const Json& row : repeated) {
             if (row.value("exit_code", 1) == 0) runs.push_back(number(row, "seconds"));
+        }
+        if (!repeated.empty() && runs.empty()) {
+            throw std::runtime_error("every one of the " + std::to_string(repeated.size()) +
+                                     " repeated bunny runs failed");
         }
         const double s = runs.empty() ? number(*bunny, "seconds") : median(runs);
         std::string measured = seconds(s) + " s";
