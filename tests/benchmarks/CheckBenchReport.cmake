@@ -31,6 +31,23 @@ function(run_checked)
   endif()
 endfunction()
 
+# expect_goal_line(NAME LINE RECORDS...): collects RECORDS (SECTION=FILE
+# pairs), fills a page holding only the goals table and requires LINE in it.
+function(expect_goal_line name line)
+  set(records "")
+  foreach(record IN LISTS ARGN)
+    list(APPEND records --records "${record}")
+  endforeach()
+  run_checked("${BENCH_REPORT}" collect -o "${WORK_DIR}/${name}.json" --set "date=2000-01-01" ${records})
+  file(WRITE "${WORK_DIR}/${name}.md" "<!-- bench:goals -->\n<!-- /bench:goals -->\n")
+  run_checked("${BENCH_REPORT}" tables --results "${WORK_DIR}/${name}.json" --doc "${WORK_DIR}/${name}.md")
+  file(READ "${WORK_DIR}/${name}.md" goals)
+  string(FIND "${goals}" "${line}" found)
+  if(found EQUAL -1)
+    message(FATAL_ERROR "${name}.md lacks the line\n  ${line}\nit reads:\n${goals}")
+  endif()
+endfunction()
+
 run_checked("${BENCH_REPORT}" collect -o "${WORK_DIR}/results.json"
   --set "date=2000-01-01" --set "commit=0123abc" --set "sizes=1000000" --set "suite_seconds=60"
   --commands "${WORK_DIR}/commands.txt"
@@ -88,16 +105,9 @@ foreach(run "1 6 12" "2 3 8" "1 5 10" "2 4 8" "1 6 12" "2 3.5 6" "1 6 12" "2 3.2
   string(APPEND scaling "{\"case\":\"creature 1000k\",\"kind\":\"generated\",\"threads\":${threads},\"seconds\":{\"evolution\":${evolution},\"total\":${total}}}\n")
 endforeach()
 file(WRITE "${WORK_DIR}/scaling.jsonl" "${scaling}")
-run_checked("${BENCH_REPORT}" collect -o "${WORK_DIR}/scaled.json" --set "date=2000-01-01"
-  --records "segmentation=${WORK_DIR}/segmentation.jsonl" --records "scaling=${WORK_DIR}/scaling.jsonl")
-file(WRITE "${WORK_DIR}/goals.md" "<!-- bench:goals -->\n<!-- /bench:goals -->\n")
-run_checked("${BENCH_REPORT}" tables --results "${WORK_DIR}/scaled.json" --doc "${WORK_DIR}/goals.md")
-file(READ "${WORK_DIR}/goals.md" goals)
-set(line "| 2 threads against 1, level-set evolution | >= 1.7x | 1.79x (creature 1000k, median of 4 rounds, 1.25-2.00x); read to write 1.69x | - | yes |")
-string(FIND "${goals}" "${line}" found)
-if(found EQUAL -1)
-  message(FATAL_ERROR "goals.md lacks the line\n  ${line}\nit reads:\n${goals}")
-endif()
+expect_goal_line(scaled
+  "| 2 threads against 1, level-set evolution | >= 1.7x | 1.79x (creature 1000k, median of 4 rounds, 1.25-2.00x); read to write 1.69x | - | yes |"
+  "segmentation=${WORK_DIR}/segmentation.jsonl" "scaling=${WORK_DIR}/scaling.jsonl")
 
 # With the suite's repeated bunny runs, the bunny goal is their median
 # (0.45, 0.62, 0.48, 0.55, 0.47 s: 0.48 s, met, though the showcase's one
@@ -108,16 +118,9 @@ foreach(seconds 0.45 0.62 0.48 0.55 0.47)
 endforeach()
 string(APPEND runs "{\"name\":\"bunny\",\"seconds\":0.01,\"exit_code\":1}\n")
 file(WRITE "${WORK_DIR}/bunny_runs.jsonl" "${runs}")
-run_checked("${BENCH_REPORT}" collect -o "${WORK_DIR}/bunny.json" --set "date=2000-01-01"
-  --records "showcase=${WORK_DIR}/showcase.jsonl" --records "bunny_runs=${WORK_DIR}/bunny_runs.jsonl")
-file(WRITE "${WORK_DIR}/bunny.md" "<!-- bench:goals -->\n<!-- /bench:goals -->\n")
-run_checked("${BENCH_REPORT}" tables --results "${WORK_DIR}/bunny.json" --doc "${WORK_DIR}/bunny.md")
-file(READ "${WORK_DIR}/bunny.md" bunny)
-set(line "| bunny, 12 seeds: whole `segment` command, read to write | <= 0.5 s | 0.480 s (median of 5 runs, 0.450-0.620 s), 10.0% unlabeled before the cut | - | yes |")
-string(FIND "${bunny}" "${line}" found)
-if(found EQUAL -1)
-  message(FATAL_ERROR "bunny.md lacks the line\n  ${line}\nit reads:\n${bunny}")
-endif()
+expect_goal_line(bunny
+  "| bunny, 12 seeds: whole `segment` command, read to write | <= 0.5 s | 0.480 s (median of 5 runs, 0.450-0.620 s), 10.0% unlabeled before the cut | - | yes |"
+  "showcase=${WORK_DIR}/showcase.jsonl" "bunny_runs=${WORK_DIR}/bunny_runs.jsonl")
 
 # A block the generator does not know is an error, and the page is left as it was.
 file(WRITE "${WORK_DIR}/unknown.md" "<!-- bench:nonsense -->\n<!-- /bench:nonsense -->\n")
