@@ -6,6 +6,7 @@
 #include "levelset/BandLeaves.h"
 #include "levelset/FaceNeighbours.h"
 #include "LendingPool.h"
+#include "ScopedTimer.h"
 
 #include <openvdb/math/FiniteDifference.h>
 
@@ -16,7 +17,6 @@
 
 #include <algorithm>
 #include <cassert>
-#include <chrono>
 #include <cmath>
 #include <deque>
 #include <limits>
@@ -70,6 +70,19 @@ struct BandSummary
     }
 };
 
+/// Adds a front's counts and pass seconds of one step to the run's totals.
+void addWork(FrontStatistics& total, const FrontStatistics& work)
+{
+    total.advectedVoxels += work.advectedVoxels;
+    total.reinitVoxels += work.reinitVoxels;
+    total.outsideVoxels += work.outsideVoxels;
+    total.deepInsideVoxels += work.deepInsideVoxels;
+    total.otherFrontVoxels += work.otherFrontVoxels;
+    total.advectionSeconds += work.advectionSeconds;
+    total.bandRebuildSeconds += work.bandRebuildSeconds;
+    total.trimSeconds += work.trimSeconds;
+}
+
 /// What the advection found on the frontier (the voxels just outside Phi = 0).
 struct FrontierSummary
 {
@@ -78,20 +91,18 @@ struct FrontierSummary
     /// max normalized speed on the unowned frontier voxels next to an owned
     /// one: the speed the next time step is sized for
     float frontierSpeed = 0.f;
-    std::size_t voxels = 0;      ///< frontier voxels
-    std::size_t bandVoxels = 0;  ///< all voxels advected
-    std::size_t outsideVoxels = 0, deepInsideVoxels = 0, otherFrontVoxels = 0; ///< FrontStatistics
+    std::size_t voxels = 0; ///< frontier voxels
+    /// The voxels advected, and of them those outside, deep inside and on
+    /// other fronts (the counts of FrontStatistics)
+    FrontStatistics work;
 
     void join(const FrontierSummary& other)
     {
-        outsideVoxels += other.outsideVoxels;
-        deepInsideVoxels += other.deepInsideVoxels;
-        otherFrontVoxels += other.otherFrontVoxels;
         frontierSpeed = std::max(frontierSpeed, other.frontierSpeed);
         speed = std::max(speed, other.speed);
         freeSpeed = std::max(freeSpeed, other.freeSpeed);
         voxels += other.voxels;
-        bandVoxels += other.bandVoxels;
+        addWork(work, other.work);
     }
 };
 
@@ -115,26 +126,6 @@ struct Front
     /// apart while the fronts run concurrently (addWork()).
     FrontStatistics work;
 };
-
-/// Adds a front's counts and pass seconds of one step to the run's totals.
-void addWork(FrontStatistics& total, const FrontStatistics& work)
-{
-    total.advectedVoxels += work.advectedVoxels;
-    total.reinitVoxels += work.reinitVoxels;
-    total.outsideVoxels += work.outsideVoxels;
-    total.deepInsideVoxels += work.deepInsideVoxels;
-    total.otherFrontVoxels += work.otherFrontVoxels;
-    total.advectionSeconds += work.advectionSeconds;
-    total.bandRebuildSeconds += work.bandRebuildSeconds;
-    total.trimSeconds += work.trimSeconds;
-}
-
-using Clock = std::chrono::steady_clock;
-
-double secondsSince(Clock::time_point start)
-{
-    return std::chrono::duration<double>(Clock::now() - start).count();
-}
 
 } // namespace
 
@@ -276,6 +267,10 @@ struct FrontPropagator::Impl
     /// Engine time of a CFL step for fronts whose fastest frontier voxel has
     /// normalized speed @a speed: the lockstep's (timeStep()) or a front's own.
     float stepFor(float speed) const { return options.cfl / (options.speedScale * speed); }
+    /// Whether a front slow for @a slowTime has filled its stop window. A sum
+    /// of steps against a product: the tolerance keeps rounding from adding
+    /// a step to the window when F_A is not a power of two.
+    bool slowWindowFilled(float slowTime) const { return slowTime >= slowWindow * (1.f - 1e-5f); }
     /// Advances @a front by @a advance voxels at full speed, no voxel
     /// faster than @a speedCap (normalized).
     void advect(Front& front, levelset::BandLeaves& leaves, std::int32_t index, float advance,
@@ -453,9 +448,9 @@ void FrontPropagator::Impl::advect(Front& front, levelset::BandLeaves& leaves, s
                     float freeSpeed = speedOf(i);
                     const std::int32_t owner = ownerValues ? ownerValues[i] : -1;
                     const bool open = owner == -1 || owner == index;
-                    summary.outsideVoxels += value > 0.f;
-                    summary.deepInsideVoxels += value < -1.5f * h;
-                    summary.otherFrontVoxels += !open;
+                    summary.work.outsideVoxels += value > 0.f;
+                    summary.work.deepInsideVoxels += value < -1.5f * h;
+                    summary.work.otherFrontVoxels += !open;
                     const bool onFrontier = value > 0.f && value <= h;
                     // Whether a record of the path behind bounds this voxel's
                     // speed (always, without the path cap). Another front's
@@ -470,7 +465,7 @@ void FrontPropagator::Impl::advect(Front& front, levelset::BandLeaves& leaves, s
                         }
                     }
                     const float s = open ? freeSpeed : 0.f;
-                    ++summary.bandVoxels;
+                    ++summary.work.advectedVoxels;
                     if (s <= 0.f && !onFrontier) {
                         result[i] = value;
                         continue;
@@ -510,10 +505,7 @@ void FrontPropagator::Impl::advect(Front& front, levelset::BandLeaves& leaves, s
             return a;
         });
     leaves.commit(0);
-    front.work.advectedVoxels += frontier.bandVoxels;
-    front.work.outsideVoxels += frontier.outsideVoxels;
-    front.work.deepInsideVoxels += frontier.deepInsideVoxels;
-    front.work.otherFrontVoxels += frontier.otherFrontVoxels;
+    addWork(front.work, frontier.work);
 }
 
 int FrontPropagator::Impl::reinitialize(Front& front, levelset::BandLeaves& leaves)
@@ -720,9 +712,7 @@ void FrontPropagator::Impl::updateStopState(Front& front, const FrontierSummary&
     front.slowTime = frontier.speed < options.stopSpeed ? front.slowTime + dt : 0.f;
     report.moved = report.moved || frontier.speed >= options.stopSpeed;
     front.quietTime = claimed == 0 ? front.quietTime + dt : 0.f;
-    // A sum of steps against a product: the tolerance keeps rounding from
-    // adding a step to the window when F_A is not a power of two.
-    if (front.slowTime >= slowWindow * (1.f - 1e-5f)) {
+    if (slowWindowFilled(front.slowTime)) {
         report.reason = frontier.voxels == 0 ? FrontStop::Exhausted
                         : frontier.freeSpeed >= options.stopSpeed ? FrontStop::Blocked
                                                                   : FrontStop::Stalled;
@@ -770,7 +760,7 @@ bool FrontPropagator::step()
         // Nor does waiting delay a stop: a front whose stop window would run
         // out within this step moves, and updateStopState() can stop it.
         const float waited = front.lag + dt;
-        const bool mayStop = front.slowTime + waited >= impl.slowWindow * (1.f - 1e-5f) ||
+        const bool mayStop = impl.slowWindowFilled(front.slowTime + waited) ||
                              front.quietTime + waited >= impl.growthWindow ||
                              impl.statistics.steps + 1 >= impl.maxSteps;
         if (front.lag + 2.f * dt > ownStep || mayStop) {
@@ -796,15 +786,20 @@ bool FrontPropagator::step()
                                         : elapsed[i] * impl.options.speedScale;
         const float speedCap = everyStep ? impl.stepSpeed : impl.options.cfl / advance;
         const auto leaves = impl.leafLists.lend([] { return std::make_unique<levelset::BandLeaves>(); });
-        Clock::time_point start = Clock::now();
-        impl.advect(front, *leaves, index, advance, speedCap, frontiers[i]);
-        front.work.advectionSeconds += secondsSince(start);
-        start = Clock::now();
-        const int values = impl.rebuildBand(front, *leaves);
-        front.work.bandRebuildSeconds += secondsSince(start);
-        start = Clock::now();
-        BandSummary band = impl.trimBand(front, *leaves, index, values);
-        front.work.trimSeconds += secondsSince(start);
+        {
+            const detail::ScopedTimer timer(front.work.advectionSeconds);
+            impl.advect(front, *leaves, index, advance, speedCap, frontiers[i]);
+        }
+        int values = 0;
+        {
+            const detail::ScopedTimer timer(front.work.bandRebuildSeconds);
+            values = impl.rebuildBand(front, *leaves);
+        }
+        BandSummary band;
+        {
+            const detail::ScopedTimer timer(front.work.trimSeconds);
+            band = impl.trimBand(front, *leaves, index, values);
+        }
         front.work.reinitVoxels +=
             band.reinitVoxels * static_cast<std::size_t>(impl.options.reinitIterations);
         front.pendingClaims = std::move(band.claims);
@@ -819,9 +814,10 @@ bool FrontPropagator::step()
     for (std::size_t i = 0; i < impl.fronts.size(); ++i) {
         ownedBefore[i] = impl.fronts[i].report.ownedVoxels;
     }
-    const Clock::time_point claiming = Clock::now();
-    impl.applyClaims();
-    impl.statistics.claimSeconds += secondsSince(claiming);
+    {
+        const detail::ScopedTimer timer(impl.statistics.claimSeconds);
+        impl.applyClaims();
+    }
     ++impl.statistics.steps;
     impl.time += dt;
     impl.statistics.time = static_cast<float>(impl.time);

@@ -6,11 +6,11 @@
 #include <vdbseg/Subsample.h>
 
 #include "GeometryKernels.h"
+#include "ScopedTimer.h"
 
 #include <tbb/task_group.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <exception>
@@ -19,18 +19,6 @@
 namespace vdbseg {
 
 namespace {
-
-class StageTimer
-{
-public:
-    explicit StageTimer(double& seconds) : mSeconds(seconds), mBegin(Clock::now()) {}
-    ~StageTimer() { mSeconds = std::chrono::duration<double>(Clock::now() - mBegin).count(); }
-
-private:
-    using Clock = std::chrono::steady_clock;
-    double& mSeconds;
-    Clock::time_point mBegin;
-};
 
 } // namespace
 
@@ -104,7 +92,7 @@ SegmentationResult segmentEveryPoint(const PointCloud& cloud, std::size_t inputP
     });
 
     {
-        StageTimer timer(result.seconds.geometry);
+        detail::ScopedTimer timer(result.seconds.geometry);
         GeometryOptions geometryOptions = options.geometry;
         geometryOptions.keepNeighborGraph = true;
         result.geometry = estimateSurfaceGeometry(cloud, geometryOptions, interrupter);
@@ -134,7 +122,7 @@ SegmentationResult segmentEveryPoint(const PointCloud& cloud, std::size_t inputP
     indexing.wait();
     if (indexFailure) std::rethrow_exception(indexFailure);
     {
-        StageTimer timer(result.seconds.seeds);
+        detail::ScopedTimer timer(result.seconds.seeds);
         ScopedOperation operation(interrupter, "seeds");
         result.seeds = selectSeeds(seedSpec, positions, *index, result.geometry.neighbors,
                                    seedStrength, options.seedPlacement, interrupter);
@@ -142,7 +130,7 @@ SegmentationResult segmentEveryPoint(const PointCloud& cloud, std::size_t inputP
 
     openvdb::MaskGrid::Ptr shell;
     {
-        StageTimer timer(result.seconds.grid);
+        detail::ScopedTimer timer(result.seconds.grid);
         ShellOptions shellOptions;
         shellOptions.voxelSize = result.voxelSize;
         shellOptions.thickness = options.shellThickness;
@@ -176,7 +164,7 @@ SegmentationResult segmentEveryPoint(const PointCloud& cloud, std::size_t inputP
     }
 
     {
-        StageTimer timer(result.seconds.evolution);
+        detail::ScopedTimer timer(result.seconds.evolution);
         FrontPropagator engine(shell, result.curvatureField, options.fronts, interrupter);
         result.frontStarts = startsOfFronts(result, engine, options);
         for (std::uint32_t start : result.frontStarts) engine.addSeed(positions[start]);
@@ -198,7 +186,7 @@ SegmentationResult segmentEveryPoint(const PointCloud& cloud, std::size_t inputP
     }
 
     {
-        StageTimer timer(result.seconds.cut);
+        detail::ScopedTimer timer(result.seconds.cut);
         const std::vector<Eigen::Vector3f> cutNormals =
             options.featureNormalsForCut
                 ? estimateFeatureNormals(positions, result.geometry.neighbors,
@@ -234,7 +222,7 @@ SegmentationResult segmentWorkingSet(const PointCloud& cloud, const SeedSpec& se
     PointCloud working;
     double selectSeconds = 0.0, transferSeconds = 0.0;
     {
-        StageTimer timer(selectSeconds);
+        detail::ScopedTimer timer(selectSeconds);
         ScopedOperation operation(interrupter, "working set");
         // Explicit seeds are matched to the whole cloud by the same rule as
         // without a working set (the nearest sample; same errors), then kept
@@ -281,7 +269,7 @@ SegmentationResult segmentWorkingSet(const PointCloud& cloud, const SeedSpec& se
         }
     }
     {
-        StageTimer timer(transferSeconds);
+        detail::ScopedTimer timer(transferSeconds);
         ScopedOperation operation(interrupter, "working set");
         const std::vector<std::uint32_t> nearest = nearestSubsetMember(cloud.positions, subset);
         result.labels = expand(result.labels, nearest);
