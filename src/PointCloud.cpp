@@ -2,6 +2,8 @@
 
 #include <vdbseg/Error.h>
 
+#include <cstdio>
+
 namespace vdbseg {
 
 BoundingBox computeBounds(const std::vector<Eigen::Vector3f>& positions)
@@ -56,6 +58,34 @@ void validatePointCloud(const PointCloud& cloud, const std::string& source)
     }
     checkAttributeSizes(cloud.floatAttributes, n, source);
     checkAttributeSizes(cloud.intAttributes, n, source);
+}
+
+void validateCoordinateRange(const PointCloud& cloud, const std::string& source)
+{
+    for (std::size_t i = 0; i < cloud.size(); ++i) {
+        if (cloud.positions[i].cwiseAbs().maxCoeff() > kMaxCoordinate) {
+            char message[160];
+            std::snprintf(message, sizeof message,
+                          ": point %zu has a coordinate of magnitude %g, beyond %g", i,
+                          double(cloud.positions[i].cwiseAbs().maxCoeff()), kMaxCoordinate);
+            throw InputError(source + message +
+                             ": squared distances would overflow single precision; rescale or "
+                             "remove the outlier");
+        }
+    }
+    // In double: the float extent of a wide cloud could round, of a tiny one
+    // underflow when squared.
+    const BoundingBox bounds = computeBounds(cloud.positions);
+    const double diagonal = (bounds.max.cast<double>() - bounds.min.cast<double>()).norm();
+    if (diagonal > 0.0 && diagonal < kMinExtent) {
+        char message[160];
+        std::snprintf(message, sizeof message,
+                      ": the points span only %g (bounding-box diagonal), below %g", diagonal,
+                      kMinExtent);
+        throw InputError(source + message +
+                         ": squared distances between them would underflow single precision; "
+                         "rescale the cloud");
+    }
 }
 
 } // namespace vdbseg

@@ -307,6 +307,7 @@ SegmentationResult segmentPointCloud(const PointCloud& cloud, const SeedSpec& se
                                      Interrupter* interrupter, const EvolutionObserver& observer)
 {
     validatePointCloud(cloud, "input");
+    validateCoordinateRange(cloud, "input");
     validateFrontOptions(options.fronts);
     if (!(options.measureDilation >= 0.f && options.measureDilation <= kMaxMeasureDilation)) {
         throw ParameterError("--measure-dilation " + std::to_string(options.measureDilation) +

@@ -283,6 +283,7 @@ SurfaceGeometry estimateSurfaceGeometry(const PointCloud& cloud, const GeometryO
 {
     ScopedOperation operation(interrupter, "surface geometry");
     validatePointCloud(cloud, "point cloud");
+    validateCoordinateRange(cloud, "point cloud");
     const std::size_t n = cloud.size();
 
     std::vector<std::uint32_t> order;

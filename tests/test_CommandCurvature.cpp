@@ -85,6 +85,17 @@ TEST(CommandCurvature, ReportsBadUsageAndBadInput)
     result = runCli({"curvature", dir.file("line.xyz").string(), "-o", output.string(), "--k", "6"});
     EXPECT_EQ(result.exitCode, 1);
     EXPECT_NE(result.err.find("one line"), std::string::npos) << result.err;
+
+    // The output may not be the input, and NaN is no number in range.
+    const std::string before = test::readFileBytes(input);
+    result = runCli({"curvature", input.string(), "-o", input.string(), "--k", "6"});
+    EXPECT_EQ(result.exitCode, 2);
+    EXPECT_NE(result.err.find("is the input file"), std::string::npos) << result.err;
+    EXPECT_EQ(test::readFileBytes(input), before);
+    result = runCli({"curvature", input.string(), "-o", output.string(), "--k", "6", "--smooth", "nan"});
+    EXPECT_EQ(result.exitCode, 2);
+    EXPECT_NE(result.err.find("--smooth"), std::string::npos) << result.err;
+    EXPECT_FALSE(std::filesystem::exists(output));
 }
 
 TEST(CommandCurvature, HelpDescribesEveryOption)

@@ -8,9 +8,12 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <chrono>
+#include <csignal>
 #include <cstdio>
 #include <set>
 #include <sstream>
+#include <thread>
 
 namespace vdbseg {
 namespace {
@@ -83,6 +86,14 @@ TEST(CommandDemo, WritesEveryOutputAndTheTrueRandIndexErrors)
         EXPECT_NEAR(line.randIndexError, measures.randIndexError, 5e-5);
         EXPECT_EQ(measures.resultSegmentCount, line.segments);
     }
+    // Written into a staging folder and moved out of it: nothing else is left.
+    std::set<std::string> entries;
+    for (const auto& entry : fs::directory_iterator(folder)) entries.insert(entry.path().filename().string());
+    std::set<std::string> expected = {"shape.ply"};
+    for (const std::string name : {"true_part_seeds", "automatic_seeds"}) {
+        for (const char* suffix : {".ply", ".vdb", ".json", ".png", "_fronts"}) expected.insert(name + suffix);
+    }
+    EXPECT_EQ(entries, expected);
 }
 
 TEST(CommandDemo, BadOptionsAreUsageErrors)
@@ -98,6 +109,53 @@ TEST(CommandDemo, BadOptionsAreUsageErrors)
         EXPECT_EQ(std::count(run.err.begin(), run.err.end(), '\n'), 1) << run.err;
         EXPECT_FALSE(fs::exists(dir.file("demo"))) << args[0];
     }
+}
+
+// A demo that fails after it began writing, or is interrupted, leaves no
+// file of its own: not the output folder it would have created, nor, in a
+// folder that exists, anything beside what was there.
+TEST(CommandDemo, FailureOrInterruptLeavesNoFileOfItsOwn)
+{
+    const test::TempDir dir;
+    const auto demo = [&dir](const fs::path& folder, std::vector<std::string> args) {
+        args.insert(args.begin(), {"demo", "--points", "2000", "--quiet", "--output-dir", folder.string()});
+        return test::runCli(args, 120);
+    };
+    // The voxel size is refused only once the shape is generated and written.
+    auto run = demo(dir.file("new") / "demo", {"--voxel-size", "1e-9"});
+    EXPECT_EQ(run.exitCode, 2) << run.err;
+    EXPECT_EQ(std::count(run.err.begin(), run.err.end(), '\n'), 1) << run.err;
+    EXPECT_FALSE(fs::exists(dir.file("new")));
+
+    const fs::path existing = dir.file("existing");
+    fs::create_directory(existing);
+    test::writeFileBytes(existing / "notes.txt", "mine");
+    test::writeFileBytes(existing / "shape.ply", "an earlier demo's");
+    run = demo(existing, {"--max-memory", "1"});
+    EXPECT_EQ(run.exitCode, 2) << run.err;
+    std::set<std::string> names;
+    for (const auto& entry : fs::directory_iterator(existing)) names.insert(entry.path().filename().string());
+    EXPECT_EQ(names, (std::set<std::string>{"notes.txt", "shape.ply"}));
+    EXPECT_EQ(test::readFileBytes(existing / "shape.ply"), "an earlier demo's");
+
+    run = demo(existing / "notes.txt", {});
+    EXPECT_EQ(run.exitCode, 1) << run.err;
+    EXPECT_NE(run.err.find("is a file, not a folder"), std::string::npos) << run.err;
+
+    // Interrupted in the first segmentation, when shape.ply is written.
+    const fs::path interrupted = dir.file("interrupted");
+    test::CliProcess process({"demo", "--points", "50000", "--output-dir", interrupted.string()});
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+    while (process.errorOutputSoFar().find("spatial sort:") == std::string::npos &&
+           std::chrono::steady_clock::now() < deadline) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    ASSERT_NE(process.errorOutputSoFar().find("spatial sort:"), std::string::npos);
+    process.sendSignal(SIGINT);
+    run = process.wait(30);
+    EXPECT_EQ(run.exitCode, 130) << run.err;
+    EXPECT_NE(run.err.find("interrupted, no output written"), std::string::npos) << run.err;
+    EXPECT_FALSE(fs::exists(interrupted));
 }
 
 } // namespace

@@ -16,6 +16,7 @@
 #include <openvdb/points/PointDataGrid.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <csignal>
@@ -25,6 +26,11 @@
 #include <set>
 #include <sstream>
 #include <thread>
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <sys/sysmacros.h>
+#include <unistd.h>
 
 namespace vdbseg {
 namespace {
@@ -778,6 +784,13 @@ TEST(CommandSegment, BadInputIsAOneLineErrorAndLeavesNoFile)
     PointCloud tiny = cube.cloud;
     for (Eigen::Vector3f& p : tiny.positions) p *= 1e-5f;
     writePly(tiny, dir.file("tiny.ply"));
+    // Squared distances would underflow (1e-30) or overflow (a point at 1e20).
+    PointCloud minute = cube.cloud;
+    for (Eigen::Vector3f& p : minute.positions) p *= 1e-30f;
+    writePly(minute, dir.file("minute.ply"));
+    PointCloud outlier = cube.cloud;
+    outlier.positions.back() = {1e20f, 0.f, 0.f};
+    writePly(outlier, dir.file("outlier.ply"));
     fs::create_directory(dir.file("folder.ply"));
 
     const std::vector<std::pair<std::string, FailingRun>> cases = {
@@ -792,6 +805,8 @@ TEST(CommandSegment, BadInputIsAOneLineErrorAndLeavesNoFile)
         {"line.xyz", {{"--seeds", "0"}, 1, "one line"}},
         {"two.xyz", {{"--seeds", "0"}, 2, "k = 40"}},
         {"tiny.ply", {{"--seeds", "0"}, 2, "OpenVDB's smallest"}},
+        {"minute.ply", {{"--seeds", "0"}, 1, "span only"}},
+        {"outlier.ply", {{"--seeds", "0"}, 1, "point 1999 has a coordinate of magnitude 1e+20"}},
         {"missing.ply", {{"--seeds", "0"}, 1, "missing.ply"}},
         {"folder.ply", {{"--seeds", "0"}, 1, "folder.ply"}},
     };
@@ -836,6 +851,12 @@ TEST(CommandSegment, AbsurdParametersAreUsageErrors)
         {with({"--crease-offsets", "3,0.5"}), 2, "--crease-offsets"},
         {with({"--crease-offsets", "0.1"}), 2, "--crease-offsets"},
         {with({"--bogus"}), 2, "--bogus"},
+        {with({"--smooth", "nan"}), 2, "--smooth"},
+        {with({"--voxel-size", "0.05", "--resolution", "100"}), 2, "excludes"},
+        {with({"--voxel-size", "0.05", "--voxel-factor", "2"}), 2, "excludes"},
+        {with({"--max-memory", ""}), 2, "--max-memory"},
+        {with({"--max-memory", "0.5"}), 2, "--max-memory"},
+        {with({"--vdb", ""}), 2, "empty"},
     });
 }
 
@@ -875,6 +896,107 @@ TEST(CommandSegment, UnwritableOutputLeavesNoOtherFile)
     EXPECT_EQ(lineCount(run.err), 1u) << run.err;
     EXPECT_NE(run.err.find("front_3.obj"), std::string::npos) << run.err;
     EXPECT_EQ(entriesIn(out.path()), (std::set<std::string>{"fronts", "fronts/front_3.obj"}));
+}
+
+// An output that names the input, or another output, through any spelling
+// of the path, fails before any work and leaves every file as it was.
+TEST(CommandSegment, OutputsMayNotNameAnInputOrEachOther)
+{
+    const test::TempDir dir;
+    const Shape cube = writeShape(dir, "cube", 2000);
+    const std::string before = test::readFileBytes(cube.path);
+    fs::create_symlink(cube.path, dir.file("link.ply"));
+    const fs::path seeds = dir.file("seeds.txt");
+    test::writeFileBytes(seeds, "0\n");
+    const std::string out = dir.file("out.ply").string();
+    const std::string dotted = (dir.path() / "." / "out.ply").string();
+    const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {
+        {{"-o", cube.path.string()}, "is the input file"},
+        {{"-o", dir.file("link.ply").string()}, "is the input file"},
+        {{"-o", (dir.path() / "." / "cube.ply").string()}, "is the input file"},
+        {{"-o", seeds.string(), "--seeds-file", seeds.string()}, "is the --seeds-file file"},
+        {{"-o", out, "--report", dotted}, "--report"},
+        {{"-o", out, "--vdb", dotted}, "--vdb"},
+        {{"-o", out, "--fronts-mesh", out}, "--fronts-mesh"},
+        {{"-o", out, "--vdb", dir.file("r.json").string(), "--report", dir.file("r.json").string()},
+         "is also the --vdb output"},
+    };
+    for (const auto& [outputs, message] : cases) {
+        std::vector<std::string> args = {"segment", cube.path.string(), "--seeds", "0", "-q"};
+        args.insert(args.end(), outputs.begin(), outputs.end());
+        const auto run = runCli(args);
+        EXPECT_EQ(run.exitCode, 2) << message << "\n" << run.err;
+        EXPECT_EQ(lineCount(run.err), 1u) << run.err;
+        EXPECT_NE(run.err.find(message), std::string::npos) << run.err;
+        EXPECT_EQ(test::readFileBytes(cube.path), before);
+        // (entriesIn() names the link by the file it points to: fs::relative
+        // resolves links.)
+        EXPECT_EQ(entriesIn(dir.path()), (std::set<std::string>{"cube.ply", "seeds.txt"}));
+        EXPECT_TRUE(fs::is_symlink(dir.file("link.ply")));
+    }
+}
+
+// A link is written through (the link stays), a FIFO or a device is written
+// in place instead of being replaced by a regular file.
+TEST(CommandSegment, OutputsGoThroughLinksAndIntoFifosAndDevices)
+{
+    const test::TempDir dir;
+    const Shape cube = writeShape(dir, "cube", 2000);
+    const std::vector<std::string> run = {"segment", cube.path.string(), "--seeds", "0", "-q", "-o"};
+    const auto segmentTo = [&run](const fs::path& output) {
+        std::vector<std::string> args = run;
+        args.push_back(output.string());
+        return runCli(args);
+    };
+    ASSERT_EQ(segmentTo(dir.file("plain.ply")).exitCode, 0);
+    const std::string expected = test::readFileBytes(dir.file("plain.ply"));
+
+    fs::create_symlink("target.ply", dir.file("link.ply")); // dangling until written
+    auto result = segmentTo(dir.file("link.ply"));
+    EXPECT_EQ(result.exitCode, 0) << result.err;
+    EXPECT_TRUE(fs::is_symlink(dir.file("link.ply")));
+    EXPECT_EQ(test::readFileBytes(dir.file("target.ply")), expected);
+
+    // Opened for reading before the run and without blocking, so that a
+    // run that replaced the FIFO instead fails this test rather than hangs it.
+    const fs::path fifo = dir.file("pipe.ply");
+    ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+    const int readEnd = ::open(fifo.c_str(), O_RDONLY | O_NONBLOCK);
+    ASSERT_GE(readEnd, 0);
+    std::string piped;
+    std::atomic<bool> finished{false};
+    std::thread reader([&] {
+        char buffer[1 << 16];
+        for (;;) {
+            const ssize_t count = ::read(readEnd, buffer, sizeof buffer);
+            if (count > 0) {
+                piped.append(buffer, static_cast<std::size_t>(count));
+            } else if (finished) {
+                break; // the writer has exited: nothing more will come
+            } else {
+                std::this_thread::sleep_for(std::chrono::milliseconds(1));
+            }
+        }
+    });
+    result = segmentTo(fifo);
+    finished = true;
+    reader.join();
+    ::close(readEnd);
+    EXPECT_EQ(result.exitCode, 0) << result.err;
+    EXPECT_EQ(fs::status(fifo).type(), fs::file_type::fifo);
+    EXPECT_EQ(piped, expected);
+
+    // A device of its own, so that a regression replaces no device of the
+    // machine's; creating one takes root.
+    const fs::path full = dir.file("full");
+    if (::mknod(full.c_str(), S_IFCHR | 0666, makedev(1, 7)) != 0) {
+        GTEST_SKIP() << "mknod needs root: the /dev/full case is not run";
+    }
+    result = segmentTo(full);
+    EXPECT_EQ(result.exitCode, 1) << result.err;
+    EXPECT_EQ(lineCount(result.err), 1u) << result.err;
+    EXPECT_NE(result.err.find("No space left on device"), std::string::npos) << result.err;
+    EXPECT_EQ(fs::status(full).type(), fs::file_type::character);
 }
 
 /// Starts a segmentation of a cloud big enough to run for several seconds,

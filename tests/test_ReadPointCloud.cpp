@@ -900,6 +900,9 @@ std::vector<ErrorCase> errorCases()
         {"a.pcd", makePcd("binary", pcdXyz(kPoints)) + std::string(12, '\0'), "count mismatch"},
         {"a.pcd", "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 1\nDATA ascii\n1 2 3 4\n", "has 4 values, expected 3"},
         {"a.pcd", sixPointsClaimed, "unpacks to 60 bytes, the header's 6 points need 72"},
+        {"a.pcd", makePcd("ascii", pcdXyz(kPoints)) + "7 8 9\n", "data continues after the 5 points"},
+        {"a.pcd", makePcd("binary_compressed", pcdXyz(kPoints)) + std::string(12, '\0'), "12 bytes follow the compressed block"},
+        {"a.xyz", "1 2 3\r4 5 6\r7 8 9\r", "lone carriage return"},
         // non-finite coordinate
         {"a.ply", makePly("binary_big_endian", nanColumns), "point 2 has a non-finite coordinate"},
         {"a.xyz", "1 2 3\nnan 1 1\n", "point 1 has a non-finite coordinate"},

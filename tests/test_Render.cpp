@@ -527,6 +527,12 @@ TEST_F(RenderCommand, ReportsBadPropertiesAndOptions)
         {"render", mInput.string(), "-o", output.string(), "--size", "0x10"});
     EXPECT_EQ(badSize.exitCode, 2);
     EXPECT_FALSE(std::filesystem::exists(output));
+
+    const std::string before = vdbseg::test::readFileBytes(mInput);
+    const auto overInput = vdbseg::test::runCli({"render", mInput.string(), "-o", mInput.string()});
+    EXPECT_EQ(overInput.exitCode, 2);
+    EXPECT_NE(overInput.err.find("is the input file"), std::string::npos) << overInput.err;
+    EXPECT_EQ(vdbseg::test::readFileBytes(mInput), before);
 }
 
 TEST_F(RenderCommand, HelpDescribesEveryOption)

@@ -570,6 +570,16 @@ TEST_F(EvalCommand, ReportsTheUnlabeledFraction)
     EXPECT_DOUBLE_EQ(printed.at("unlabeled_fraction").get<double>(), 0.25);
 }
 
+TEST_F(EvalCommand, RefusesToWriteOverAnInput)
+{
+    const std::string truth = write("t.ply", plyWithProperty("int", "label", asStrings(Labels(8, 0))));
+    const std::string before = vdbseg::test::readFileBytes(truth);
+    const auto run = vdbseg::test::runCli({"eval", "--truth", truth, "--result", truth, "-o", truth});
+    EXPECT_EQ(run.exitCode, 2);
+    EXPECT_NE(run.err.find("is the --truth file"), std::string::npos) << run.err;
+    EXPECT_EQ(vdbseg::test::readFileBytes(truth), before);
+}
+
 TEST_F(EvalCommand, RejectsDifferentPointCounts)
 {
     const std::string truth = write("t.ply", plyWithProperty("int", "label", asStrings(Labels(8, 0))));

@@ -813,6 +813,10 @@ TEST(GenerateCommand, BadUsageExitsWithTwo)
         {"generate", "sphere"},
         {"generate", "-o", out},
         {"generate", "--list", "sphere"},
+        {"generate", "sphere", "-o", out, "--seed", "-1"},
+        {"generate", "sphere", "-o", out, "--seed", "99999999999999999999999"},
+        {"generate", "sphere", "-o", out, "--noise", "nan"},
+        {"generate", "sphere", "-o", ""},
     };
     for (const auto& args : bad) {
         const vdbseg::test::ProcessResult result = vdbseg::test::runCli(args);

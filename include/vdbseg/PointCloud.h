@@ -64,4 +64,22 @@ BoundingBox computeBounds(const PointCloud& cloud);
 ///        problem found (e.g. "bunny.ply: point 17 has a non-finite coordinate")
 void validatePointCloud(const PointCloud& cloud, const std::string& source);
 
+/// @brief Largest coordinate magnitude validateCoordinateRange() accepts: the
+///        squared distances of single-precision points stay finite below it.
+inline constexpr double kMaxCoordinate = 1e15;
+
+/// @brief Smallest non-zero bounding-box diagonal validateCoordinateRange()
+///        accepts: below it the squared distances between neighbours
+///        underflow single precision.
+inline constexpr double kMinExtent = 1e-12;
+
+/// @brief Checks that @a cloud's coordinates suit the geometry's
+///        single-precision distances: every magnitude at most kMaxCoordinate,
+///        and a bounding-box diagonal of 0 (one position; the stages that need
+///        more say so) or at least kMinExtent. Reading and writing files do
+///        not need it; the geometry and the segmentation check it first.
+/// @param source  names the cloud in the message
+/// @throw InputError naming @a source, the first point too far out or the extent
+void validateCoordinateRange(const PointCloud& cloud, const std::string& source);
+
 } // namespace vdbseg

@@ -187,6 +187,13 @@ void readCompressed(const ReadContext& context, const PcdHeader& header, PointCo
         context.fail("truncated data: the compressed block has " + std::to_string(compressedSize) +
                      " bytes, " + std::to_string(available - 8) + " follow");
     }
+    // Bytes after the block are a wrong size field or another file glued on
+    // (a few bytes of padding are tolerated, as for binary data).
+    constexpr std::uint64_t kMostPadding = 8;
+    if (available - 8 - compressedSize >= kMostPadding) {
+        context.fail("count mismatch: " + std::to_string(available - 8 - compressedSize) +
+                     " bytes follow the compressed block");
+    }
     if (uncompressedSize != expected) {
         context.fail("count mismatch: the compressed block unpacks to " + std::to_string(uncompressedSize) +
                      " bytes, the header's " + std::to_string(header.points) + " points need " +
@@ -254,6 +261,13 @@ void readAscii(const ReadContext& context, const PcdHeader& header, PointColumns
             if (!columns.setFromText(f, row, token)) {
                 lineError("has " + quoteToken(token) + ", not a " + scalarTypeName(columns.type(f)) + " value");
             }
+        }
+    }
+    while (lines.next(line)) {
+        if (!FieldReader(line, false).next().empty()) {
+            context.fail("count mismatch: line " + std::to_string(lines.lineNumber()) +
+                         ": data continues after the " + std::to_string(count) +
+                         " points the header declares");
         }
     }
 }

@@ -88,6 +88,13 @@ PointCloud readXyz(const ReadContext& context)
             haveData = true;
         }
     }
+    // LineReader splits at "\n" only: a file whose lines end in a lone "\r"
+    // (classic Mac OS) would read as one point with every value a column.
+    if (haveData && content.find('\r') != std::string_view::npos) {
+        context.fail("line " + std::to_string(lines.lineNumber()) +
+                     ": lines end in a lone carriage return (\\r, classic Mac OS); convert them "
+                     "to \\n");
+    }
     const std::size_t columnCount = haveData ? FieldReader(content, true).countRemaining() : 0;
 
     std::vector<std::string> names = !callerColumns.empty() ? callerColumns

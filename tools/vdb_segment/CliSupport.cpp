@@ -3,11 +3,15 @@
 #include <vdbseg/Error.h>
 
 #include <atomic>
+#include <cerrno>
 #include <cmath>
+#include <cstdlib>
 #include <csignal>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <new>
+#include <sstream>
 
 namespace vdbseg::cli {
 
@@ -69,6 +73,75 @@ CLI::Validator numberCheck(bool allowZero)
 }
 
 } // namespace
+
+CLI::Validator unsignedInteger()
+{
+    return CLI::Validator(
+        [](const std::string& text) {
+            const bool digits = !text.empty() && text.find_first_not_of("0123456789") == std::string::npos;
+            errno = 0;
+            if (digits && (std::strtoull(text.c_str(), nullptr, 10), errno == 0)) return std::string();
+            return "must be a whole number from 0 to 18446744073709551615, got '" + text + "'";
+        },
+        "UINT");
+}
+
+CLI::Validator nonEmptyPath()
+{
+    return CLI::Validator(
+        [](const std::string& text) { return text.empty() ? std::string("an empty file name") : std::string(); },
+        "");
+}
+
+namespace {
+
+bool sameFile(const std::filesystem::path& a, const std::filesystem::path& b)
+{
+    std::error_code error;
+    if (std::filesystem::exists(a, error) && std::filesystem::exists(b, error)) {
+        return std::filesystem::equivalent(a, b, error);
+    }
+    const auto resolvedA = std::filesystem::weakly_canonical(std::filesystem::absolute(a), error);
+    const auto resolvedB = std::filesystem::weakly_canonical(std::filesystem::absolute(b), error);
+    return !error && resolvedA == resolvedB;
+}
+
+} // namespace
+
+void checkDistinctPaths(const std::vector<NamedPath>& inputs, const std::vector<NamedPath>& outputs)
+{
+    for (std::size_t i = 0; i < outputs.size(); ++i) {
+        const NamedPath& output = outputs[i];
+        for (const NamedPath& input : inputs) {
+            if (sameFile(output.path, input.path)) {
+                throw ParameterError(output.option + " " + output.path.string() + ": is the " +
+                                     input.option + " file; write the output to another file");
+            }
+        }
+        for (std::size_t j = 0; j < i; ++j) {
+            if (sameFile(output.path, outputs[j].path)) {
+                throw ParameterError(output.option + " " + output.path.string() +
+                                     ": is also the " + outputs[j].option +
+                                     " output; give each output its own file");
+            }
+        }
+    }
+}
+
+CLI::Validator numberIn(double low, double high)
+{
+    return CLI::Validator(
+        [low, high](const std::string& text) {
+            double value = 0.0;
+            if (CLI::detail::lexical_cast(text, value) && value >= low && value <= high) {
+                return std::string();
+            }
+            std::ostringstream message;
+            message << "must be a number from " << low << " to " << high << ", got '" << text << "'";
+            return message.str();
+        },
+        "NUMBER");
+}
 
 CLI::Validator positiveNumber() { return numberCheck(false); }
 
@@ -136,13 +209,24 @@ int runReportingErrors(const std::string& command, const std::function<void()>& 
     const std::string prefix = "vdb_segment " + command + ": error: ";
     try {
         body();
-        return stopRequested() ? kExitInterrupted : kExitSuccess;
+        if (stopRequested()) {
+            // The stop came while the outputs were being written, which is
+            // not interrupted (all or nothing): they are complete.
+            std::cerr << "vdb_segment " << command
+                      << ": interrupted after the run had finished; its outputs are complete\n";
+            return kExitInterrupted;
+        }
+        return kExitSuccess;
     } catch (const InterruptedError&) {
         std::cerr << "vdb_segment " << command << ": interrupted, no output written\n";
         return kExitInterrupted;
     } catch (const ParameterError& e) {
         std::cerr << prefix << e.what() << '\n';
         return kExitUsage;
+    } catch (const std::filesystem::filesystem_error& e) {
+        // what() reads "filesystem error: cannot create directories: ... [path]".
+        std::cerr << prefix << e.path1().string() << ": " << e.code().message() << '\n';
+        return kExitFailure;
     } catch (const std::bad_alloc&) {
         std::cerr << prefix << "out of memory\n";
         return kExitFailure;

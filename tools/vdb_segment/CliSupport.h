@@ -11,6 +11,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <filesystem>
 #include <functional>
 #include <memory>
 #include <string>
@@ -56,6 +57,32 @@ CLI::Validator positiveNumber();
 
 /// @brief As positiveNumber(), for a number >= 0.
 CLI::Validator nonNegativeNumber();
+
+/// @brief CLI11 check for a finite number in [@a low, @a high]: unlike
+///        CLI::Range, it refuses NaN (which compares false with both ends).
+CLI::Validator numberIn(double low, double high);
+
+/// @brief CLI11 check for a whole number from 0 to 2^64 - 1 written in
+///        digits (CLI11 alone takes "-1" for 2^64 - 1).
+CLI::Validator unsignedInteger();
+
+/// @brief CLI11 check for a file or folder name that is not empty.
+CLI::Validator nonEmptyPath();
+
+/// @brief A file a command reads or writes, with the option that names it
+///        ("-o", "--report", "input").
+struct NamedPath
+{
+    std::string option;
+    std::filesystem::path path;
+};
+
+/// @brief Fails before any work when an output names the same file as an
+///        input or as another output (through links, `..` or hard links
+///        alike): the run would destroy its own input or one output would
+///        replace another.
+/// @throw ParameterError naming both options
+void checkDistinctPaths(const std::vector<NamedPath>& inputs, const std::vector<NamedPath>& outputs);
 
 /// @brief CLI11's message for a bad command line on ONE line, like every
 ///        other error: "vdb_segment segment: error: ... (see --help)".

@@ -53,11 +53,13 @@ void printSummary(const CurvatureArguments& args, const PointCloud& cloud,
 
 void runCurvature(const CurvatureArguments& args)
 {
+    checkDistinctPaths({{"input", args.input}}, {{"-o", args.output}});
     const GeometryOptions options = args.geometry.resolve();
 
     const auto threadLimit = limitThreads(args.run.threads);
     ConsoleInterrupter interrupter(args.run.quiet);
     PointCloud cloud = readPointCloud(args.input, args.read, nullptr, &interrupter);
+    validateCoordinateRange(cloud, args.input.string());
     const SurfaceGeometry geometry = estimateSurfaceGeometry(cloud, options, &interrupter);
     storeSurfaceGeometry(geometry, cloud);
 
@@ -89,6 +91,7 @@ Command addCurvatureCommand(CLI::App& tool)
         ->type_name("IN");
     command->add_option("-o,--output", args->output, "Output PLY file")
         ->required()
+        ->check(nonEmptyPath())
         ->type_name("OUT.ply");
     addGeometryOptions(*command, args->geometry);
     addPrincipalDirectionsOption(*command, args->geometry);

@@ -5,6 +5,7 @@
 #include "SegmentationArguments.h"
 #include "SegmentationReport.h"
 
+#include <vdbseg/Error.h>
 #include <vdbseg/Render.h>
 #include <vdbseg/Segmentation.h>
 #include <vdbseg/SegmentationMetrics.h>
@@ -15,6 +16,8 @@
 #include <filesystem>
 #include <memory>
 #include <string>
+
+#include <unistd.h>
 
 namespace vdbseg::cli {
 
@@ -32,25 +35,26 @@ struct DemoArguments
     RunOptions run;
 };
 
-/// One segmentation of the demo: run, write, render, score.
-void segmentAndReport(const DemoArguments& args, const PointCloud& shape, const SeedSpec& seeds,
-                      const std::string& name, ConsoleInterrupter& interrupter)
+/// One segmentation of the demo: run, write into @a staging, render, score.
+void segmentAndReport(const DemoArguments& args, const std::filesystem::path& staging,
+                      const PointCloud& shape, const SeedSpec& seeds, const std::string& name,
+                      ConsoleInterrupter& interrupter)
 {
     SegmentationOptions options = args.segmentation.resolve();
     options.geometry = args.geometry.resolve();
     const SegmentationResult result = segmentPointCloud(shape, seeds, options, &interrupter);
 
     SegmentationOutputs outputs;
-    outputs.ply = args.folder / (name + ".ply");
-    outputs.vdb = args.folder / (name + ".vdb");
-    outputs.frontsMesh = args.folder / (name + "_fronts");
-    outputs.report = args.folder / (name + ".json");
+    outputs.ply = staging / (name + ".ply");
+    outputs.vdb = staging / (name + ".vdb");
+    outputs.frontsMesh = staging / (name + "_fronts");
+    outputs.report = staging / (name + ".json");
     writeSegmentationOutputs(outputs, args.folder / "shape.ply", shape, result, args.segmentation,
                              args.geometry, stalledFrontWarnings(shape.positions, result, options));
 
     writePng(renderPointCloud(shape.positions, colorsFromLabels(result.labels),
                               result.normals, RenderOptions{}, &interrupter),
-             args.folder / (name + ".png"));
+             staging / (name + ".png"));
 
     const RegionMeasures before = compareRegions(shape.intAttributes.at("label"), result.frontLabels);
     const RegionMeasures after = compareRegions(shape.intAttributes.at("label"), result.labels);
@@ -62,30 +66,69 @@ void segmentAndReport(const DemoArguments& args, const PointCloud& shape, const 
                 result.seconds.total());
 }
 
+/// Makes @a folder (and its missing parents); returns the outermost folder
+/// it created, empty when @a folder existed.
+std::filesystem::path makeFolder(const std::filesystem::path& folder)
+{
+    std::error_code error;
+    if (std::filesystem::exists(folder, error)) {
+        if (!std::filesystem::is_directory(folder, error)) {
+            throw Error("--output-dir " + folder.string() + ": is a file, not a folder");
+        }
+        return {};
+    }
+    std::filesystem::path outermost = folder;
+    while (outermost.has_parent_path() && outermost.parent_path() != outermost &&
+           !std::filesystem::exists(outermost.parent_path(), error)) {
+        outermost = outermost.parent_path();
+    }
+    std::filesystem::create_directories(folder);
+    return outermost;
+}
+
 void runDemo(const DemoArguments& args)
 {
     const int partCount = shapeInfo(args.shape).partCount; // an unknown shape fails before any file
+    args.segmentation.resolve();
+    args.geometry.resolve();
     const auto threadLimit = limitThreads(args.run.threads);
     ConsoleInterrupter interrupter(args.run.quiet);
-    std::filesystem::create_directories(args.folder);
 
-    ShapeOptions shapeOptions;
-    shapeOptions.pointCount = args.points;
-    shapeOptions.noise = args.noise;
-    shapeOptions.seed = args.seed;
-    const PointCloud shape = generateShape(args.shape, shapeOptions, &interrupter);
-    writePly(shape, args.folder / "shape.ply");
-    std::printf("%s: %zu points, %d true parts, noise %g of the bounding-box diagonal\n",
-                args.shape.c_str(), shape.size(), partCount, args.noise);
+    // Everything is written into a staging folder inside the output folder
+    // and moved into place at the end, so that a failed or interrupted demo
+    // leaves nothing of its own (and the outputs of an earlier demo stay).
+    const std::filesystem::path created = makeFolder(args.folder);
+    const std::filesystem::path staging = args.folder / (".demo-" + std::to_string(::getpid()));
+    try {
+        std::filesystem::create_directory(staging);
+        ShapeOptions shapeOptions;
+        shapeOptions.pointCount = args.points;
+        shapeOptions.noise = args.noise;
+        shapeOptions.seed = args.seed;
+        const PointCloud shape = generateShape(args.shape, shapeOptions, &interrupter);
+        writePly(shape, staging / "shape.ply");
+        std::printf("%s: %zu points, %d true parts, noise %g of the bounding-box diagonal\n",
+                    args.shape.c_str(), shape.size(), partCount, args.noise);
 
-    SeedSpec truthSeeds;
-    truthSeeds.explicitSeeds = seedsFromLabels(shape.positions, shape.intAttributes.at("label"));
-    segmentAndReport(args, shape, truthSeeds, "true_part_seeds", interrupter);
+        SeedSpec truthSeeds;
+        truthSeeds.explicitSeeds = seedsFromLabels(shape.positions, shape.intAttributes.at("label"));
+        segmentAndReport(args, staging, shape, truthSeeds, "true_part_seeds", interrupter);
 
-    SeedSpec autoSeeds;
-    autoSeeds.automatic = parseAutoSeeds("auto");
-    segmentAndReport(args, shape, autoSeeds, "automatic_seeds", interrupter);
+        SeedSpec autoSeeds;
+        autoSeeds.automatic = parseAutoSeeds("auto");
+        segmentAndReport(args, staging, shape, autoSeeds, "automatic_seeds", interrupter);
 
+        for (const auto& entry : std::filesystem::directory_iterator(staging)) {
+            const std::filesystem::path target = args.folder / entry.path().filename();
+            std::filesystem::remove_all(target);
+            std::filesystem::rename(entry.path(), target);
+        }
+        std::filesystem::remove(staging);
+    } catch (...) {
+        std::error_code ignored;
+        std::filesystem::remove_all(created.empty() ? staging : created, ignored);
+        throw;
+    }
     std::printf("outputs (PLY, VDB, front meshes, JSON reports, PNG pictures) in:\n%s\n",
                 std::filesystem::absolute(args.folder).lexically_normal().string().c_str());
 }
@@ -107,11 +150,14 @@ Command addDemoCommand(CLI::App& tool)
         ->capture_default_str();
     command->add_option("--noise", args->noise,
                         "Noise sigma along the normal, fraction of the bounding-box diagonal")
-        ->check(CLI::Range(0.0, kMaxShapeNoise))
+        ->check(numberIn(0.0, kMaxShapeNoise))
         ->capture_default_str();
-    command->add_option("--seed", args->seed, "Random seed of the sampling")->capture_default_str();
+    command->add_option("--seed", args->seed, "Random seed of the sampling")
+        ->check(unsignedInteger())
+        ->capture_default_str();
     command->add_option("--output-dir", args->folder, "Folder for the outputs")
         ->type_name("DIR")
+        ->check(nonEmptyPath())
         ->capture_default_str();
     addGeometryOptions(*command, args->geometry);
     addSegmentationOptions(*command, args->segmentation);

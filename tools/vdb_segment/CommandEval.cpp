@@ -114,6 +114,10 @@ nlohmann::ordered_json metricsToJson(const SegmentationMetrics& metrics,
 
 void runEval(const EvalOptions& options)
 {
+    if (!options.outputPath.empty()) {
+        checkDistinctPaths({{"--truth", options.truthPath}, {"--result", options.resultPath}},
+                           {{"-o", options.outputPath}});
+    }
     const auto threadLimit = limitThreads(options.run.threads);
     ConsoleInterrupter interrupter(options.run.quiet);
 
@@ -167,7 +171,8 @@ Command addEvalCommand(CLI::App& tool)
                         "Integer property holding the result labels")
         ->capture_default_str();
     command->add_option("-o,--output", options->outputPath,
-                        "Also write the JSON to this file (replaced atomically)");
+                        "Also write the JSON to this file (replaced atomically)")
+        ->check(nonEmptyPath());
     command->add_option("--neighbors", options->neighbors,
                         "Neighbours per point of the graph that defines boundary points and "
                         "carries the cut-discrepancy distances")

@@ -63,7 +63,9 @@ Command addGenerateCommand(CLI::App& tool)
         "'label' (part), float 'k1_true' 'k2_true' (principal curvatures, positive on a "
         "sphere) and 'nx_true' 'ny_true' 'nz_true' (exact outward normals)");
     command->add_option("shape", args->shape, "Shape name (see --list)")->type_name("SHAPE");
-    command->add_option("-o,--output", args->output, "Output PLY file")->type_name("OUT.ply");
+    command->add_option("-o,--output", args->output, "Output PLY file")
+        ->type_name("OUT.ply")
+        ->check(nonEmptyPath());
     command->add_option("--points", args->shapeOptions.pointCount,
                         "Number of points, exactly")
         ->check(CLI::Range(std::size_t{1}, kMaxShapePoints))
@@ -72,16 +74,17 @@ Command addGenerateCommand(CLI::App& tool)
                         "Gaussian displacement along the true normal; sigma as a fraction of "
                         "the bounding-box diagonal")
         ->type_name("SIGMA")
-        ->check(CLI::Range(0.0, kMaxShapeNoise))
+        ->check(numberIn(0.0, kMaxShapeNoise))
         ->capture_default_str();
     command->add_option("--seed", args->shapeOptions.seed,
                         "Random seed: the same options give the same file, byte for byte")
+        ->check(unsignedInteger())
         ->capture_default_str();
     command->add_option("--density-ratio", args->shapeOptions.densityRatio,
                         "Non-uniform sampling: density grows smoothly along x so that the +x end "
                         "is R times as dense as the -x end (1: uniform by area)")
         ->type_name("R")
-        ->check(CLI::Range(1.0, kMaxShapeDensityRatio))
+        ->check(numberIn(1.0, kMaxShapeDensityRatio))
         ->capture_default_str();
     command->add_flag("--normals", args->shapeOptions.withNormals,
                       "Also write the exact normals as the PLY's nx ny nz (off: estimators must "

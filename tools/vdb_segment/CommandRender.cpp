@@ -158,6 +158,7 @@ void runRender(const RenderCommandOptions& options)
     const auto threadLimit = limitThreads(options.run.threads);
     ConsoleInterrupter interrupter(options.run.quiet);
     // Options first, so that a bad one fails before a long read.
+    checkDistinctPaths({{"input", options.inputPath}}, {{"-o", options.outputPath}});
     const RenderOptions render = renderOptions(options);
 
     const PointCloud cloud = readPointCloud(options.inputPath, {}, nullptr, &interrupter);
@@ -187,7 +188,8 @@ Command addRenderCommand(CLI::App& tool)
         "camera around the bounding-box centre. See docs/evaluation.md.");
     command->add_option("input", options->inputPath, "Point cloud to draw")->required();
     command->add_option("-o,--output", options->outputPath, "PNG file to write (atomically)")
-        ->required();
+        ->required()
+        ->check(nonEmptyPath());
     command
         ->add_option("--color", options->color,
                      "auto (label if present, else rgb, else none), label, curvature (property "
@@ -225,7 +227,7 @@ Command addRenderCommand(CLI::App& tool)
     command->add_option("--ambient", options->ambient,
                         "Share of light independent of the normals, 0..1 (1: flat colours)")
         ->capture_default_str()
-        ->check(CLI::Range(0.f, 1.f));
+        ->check(numberIn(0.0, 1.0));
     command->add_option("--supersampling", options->supersampling,
                         "Samples per pixel along each axis, for anti-aliasing (1..4)")
         ->capture_default_str()

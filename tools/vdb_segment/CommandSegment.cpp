@@ -40,6 +40,13 @@ void runSegment(const SegmentArguments& args)
     if (args.snapshots > 0 && !args.outputs.vdb) {
         throw ParameterError("--snapshots needs --vdb (the snapshots are grids in that file)");
     }
+    std::vector<NamedPath> inputs = {{"input", args.input}};
+    if (args.seeds.file) inputs.push_back({"--seeds-file", *args.seeds.file});
+    std::vector<NamedPath> outputs = {{"-o", args.outputs.ply}};
+    if (args.outputs.vdb) outputs.push_back({"--vdb", *args.outputs.vdb});
+    if (args.outputs.report) outputs.push_back({"--report", *args.outputs.report});
+    if (args.outputs.frontsMesh) outputs.push_back({"--fronts-mesh", *args.outputs.frontsMesh});
+    checkDistinctPaths(inputs, outputs);
     checkSegmentationOutputs(args.outputs);
     SegmentationOptions options = args.segmentation.resolve();
     options.geometry = args.geometry.resolve();
@@ -47,6 +54,7 @@ void runSegment(const SegmentArguments& args)
     const auto threadLimit = limitThreads(args.run.threads);
     ConsoleInterrupter interrupter(args.run.quiet);
     PointCloud cloud = readPointCloud(args.input, args.read, nullptr, &interrupter);
+    validateCoordinateRange(cloud, args.input.string());
 
     std::vector<FrontSnapshot> snapshots;
     EvolutionObserver observer;
@@ -89,6 +97,7 @@ Command addSegmentCommand(CLI::App& tool)
         ->type_name("IN");
     command->add_option("-o,--output", args->outputs.ply, "Output PLY file")
         ->required()
+        ->check(nonEmptyPath())
         ->type_name("OUT.ply");
     command->add_option("--seeds", args->seeds.indices, "Seed point indices, e.g. 12,407,9311")
         ->type_name("I,J,K");
@@ -106,18 +115,21 @@ Command addSegmentCommand(CLI::App& tool)
     command->add_option("--vdb", args->outputs.vdb,
                         "Also write the grids (curvature, speed, labels, phi_<k>, points) to a "
                         ".vdb file for VDB viewers")
-        ->type_name("OUT.vdb");
+        ->type_name("OUT.vdb")
+        ->check(nonEmptyPath());
     command->add_option("--snapshots", args->snapshots,
                         "With --vdb: add every front's region every K steps (phi_<k>_step<N>)")
         ->type_name("K")
         ->check(CLI::Range(1, 1000000));
     command->add_option("--fronts-mesh", args->outputs.frontsMesh,
                         "Also write each front's region surface as DIR/front_<k>.obj")
-        ->type_name("DIR");
+        ->type_name("DIR")
+        ->check(nonEmptyPath());
     command->add_option("--report", args->outputs.report,
                         "Also write a JSON report: segments, seeds, stop reasons, the cut's zones, "
                         "stage times, peak memory, parameters (docs/segmentation.md)")
-        ->type_name("OUT.json");
+        ->type_name("OUT.json")
+        ->check(nonEmptyPath());
     command->add_flag("--ascii", args->outputs.ascii, "Write an ASCII PLY instead of binary");
     addReadOptions(*command, args->read);
     addRunOptions(*command, args->run);

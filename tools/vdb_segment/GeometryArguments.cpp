@@ -1,5 +1,7 @@
 #include "GeometryArguments.h"
 
+#include "CliSupport.h"
+
 namespace vdbseg::cli {
 
 GeometryOptions GeometryArguments::resolve() const
@@ -50,7 +52,7 @@ void addGeometryOptions(CLI::App& command, GeometryArguments& args)
                        "Gaussian smoothing of the curvatures (Eq. 14), sigma in mean point "
                        "spacings; 0: none")
         ->type_name("SIGMA")
-        ->check(CLI::Range(0.f, 100.f))
+        ->check(numberIn(0.0, 100.0))
         ->capture_default_str();
     command.add_flag("--ignore-normals", args.ignoreInputNormals,
                      "Re-estimate every normal even when the input has normals");

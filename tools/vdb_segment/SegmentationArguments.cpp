@@ -21,7 +21,8 @@ std::size_t parseByteCount(const std::string& text)
     else if (unit == "M" || unit == "m") scale = 1024.0 * 1024.0;
     else if (unit == "G" || unit == "g") scale = 1024.0 * 1024.0 * 1024.0;
     else if (!unit.empty()) scale = -1.0;
-    if (end == text.c_str() || scale < 0.0 || !(value > 0.0) || !std::isfinite(value) ||
+    // Below one byte it would round to 0, which means "the default".
+    if (end == text.c_str() || scale < 0.0 || !(value * scale >= 1.0) || !std::isfinite(value) ||
         value * scale > 1e15) {
         throw ParameterError("--max-memory '" + text + "' is not a size such as 512M or 4G");
     }
@@ -53,7 +54,7 @@ SegmentationOptions SegmentationArguments::resolve() const
         }
     }
     validateSpeedLaw(law);
-    if (!maxMemory.empty()) resolved.maxMemoryBytes = parseByteCount(maxMemory);
+    if (maxMemory) resolved.maxMemoryBytes = parseByteCount(*maxMemory);
     validateWorkingPoints(resolved.workingPoints);
     if (isolatedZones == "new") resolved.cut.isolatedZones = IsolatedZonePolicy::NewSegment;
     else if (isolatedZones == "nearest") resolved.cut.isolatedZones = IsolatedZonePolicy::NearestSegment;
@@ -152,22 +153,22 @@ void addSegmentationOptions(CLI::App& command, SegmentationArguments& args)
         ->type_name("LOW,HIGH");
     command.add_option("--speed-exponent", o.fronts.law.exponent,
                        "p of the speed law; 1 is the paper's linear Eq. 8")
-        ->check(CLI::Range(0.1f, 16.f))
+        ->check(numberIn(0.1, 16.0))
         ->capture_default_str();
     command.add_option("--speed-floor", o.fronts.law.floor,
                        "Minimum speed as a fraction of F_A (0: fronts can stop)")
-        ->check(CLI::Range(0.f, 0.99f))
+        ->check(numberIn(0.0, 0.99))
         ->capture_default_str();
     command.add_option("--measure-dilation", o.measureDilation,
                        "Radius, in neighbourhood radii R, of a maximum filter applied to the "
                        "measure before it reaches the grid (closes gaps in creases; 0: none)")
-        ->check(CLI::Range(0.f, kMaxMeasureDilation))
+        ->check(numberIn(0.0, kMaxMeasureDilation))
         ->capture_default_str();
     command.add_option("--seed-start-reach", o.seedStartReach,
                        "How far, in neighbourhood radii R, a seed inside a crease zone moves "
                        "its front's start to the nearest point of at least half speed (0: "
                        "fronts start at their seeds)")
-        ->check(CLI::Range(0.f, kMaxSeedStartReach))
+        ->check(numberIn(0.0, kMaxSeedStartReach))
         ->capture_default_str();
     command.add_option("--working-points", o.workingPoints,
                        "Clouds of more points are segmented on a random subset of N points "
@@ -177,18 +178,24 @@ void addSegmentationOptions(CLI::App& command, SegmentationArguments& args)
         ->check(CLI::Range(std::size_t{0}, std::size_t{4'000'000'000}))
         ->type_name("N")
         ->capture_default_str();
-    command.add_option("--voxel-size", o.voxelSize.voxelSize,
-                       "Voxel size in world units (default: --voxel-factor x mean spacing)")
-        ->check(positiveNumber())
-        ->type_name("H");
-    command.add_option("--resolution", o.voxelSize.resolution,
-                       "Voxels along the bounding-box diagonal (instead of --voxel-size)")
-        ->check(CLI::Range(8, 100000))
-        ->type_name("N");
+    // Three ways to give one voxel size: at most one of them.
+    CLI::Option* voxelSize =
+        command.add_option("--voxel-size", o.voxelSize.voxelSize,
+                           "Voxel size in world units (default: --voxel-factor x mean spacing)")
+            ->check(positiveNumber())
+            ->type_name("H");
+    CLI::Option* resolution =
+        command.add_option("--resolution", o.voxelSize.resolution,
+                           "Voxels along the bounding-box diagonal (instead of --voxel-size)")
+            ->check(CLI::Range(8, 100000))
+            ->type_name("N")
+            ->excludes(voxelSize);
     command.add_option("--voxel-factor", o.voxelSize.spacingFactor,
                        "Default voxel size in mean point spacings")
-        ->check(CLI::Range(0.25f, 100.f))
-        ->capture_default_str();
+        ->check(numberIn(0.25, 100.0))
+        ->capture_default_str()
+        ->excludes(voxelSize)
+        ->excludes(resolution);
     command.add_option("--shell-thickness", o.shellThickness,
                        "Voxel layers around the voxels that hold points")
         ->check(CLI::Range(1, 8))
@@ -201,10 +208,10 @@ void addSegmentationOptions(CLI::App& command, SegmentationArguments& args)
         ->check(CLI::Range(2, 16))
         ->capture_default_str();
     command.add_option("--seed-radius", o.fronts.seedRadius, "Initial sphere radius, voxels")
-        ->check(CLI::Range(0.5f, 16.f))
+        ->check(numberIn(0.5, 16.0))
         ->capture_default_str();
     command.add_option("--cfl", o.fronts.cfl, "Voxels the fastest front moves per step")
-        ->check(CLI::Range(0.05f, 0.9f))
+        ->check(numberIn(0.05, 0.9))
         ->capture_default_str();
     command.add_option("--reinit-iterations", o.fronts.reinitIterations,
                        "Re-initialization sweeps per step")
@@ -212,7 +219,7 @@ void addSegmentationOptions(CLI::App& command, SegmentationArguments& args)
         ->capture_default_str();
     command.add_option("--stop-speed", o.fronts.stopSpeed,
                        "A front stops once its frontier speed stays below this fraction of F_A")
-        ->check(CLI::Range(0.f, 0.99f))
+        ->check(numberIn(0.0, 0.99))
         ->capture_default_str();
     command.add_option("--stop-window", o.fronts.stopWindow,
                        "... for as long as this many steps take at full speed")

@@ -10,6 +10,7 @@
 #include <CLI/CLI.hpp>
 
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -24,7 +25,7 @@ struct SegmentationArguments
     std::string speedNormalization = speedNormalizationName(SpeedLaw{}.normalization);
     std::vector<float> speedRange; ///< LOW,HIGH: values (fixed) or quantiles (global)
     std::vector<float> creaseOffsets; ///< CONCAVE,CONVEX; empty: the defaults
-    std::string maxMemory;         ///< e.g. "4G"; empty: half the RAM
+    std::optional<std::string> maxMemory; ///< e.g. "4G"; absent: half the RAM
     std::string isolatedZones = "new";
 
     /// @throw ParameterError for values the parsers did not catch

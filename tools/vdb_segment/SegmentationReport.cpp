@@ -217,8 +217,17 @@ void checkWritableFolder(const std::filesystem::path& folder, const std::filesys
 void checkWritableFile(const std::filesystem::path& path)
 {
     std::error_code error;
-    if (std::filesystem::is_directory(path, error)) throw Error(path.string() + ": is a folder");
-    const std::filesystem::path folder = path.parent_path().empty() ? "." : path.parent_path();
+    const std::filesystem::file_status status = std::filesystem::status(path, error);
+    if (std::filesystem::is_directory(status)) throw Error(path.string() + ": is a folder");
+    // A device or a pipe is written in place (writeFileAtomically()).
+    if (std::filesystem::exists(status) && !std::filesystem::is_regular_file(status)) {
+        if (::access(path.c_str(), W_OK) != 0) {
+            throw Error(path.string() + ": cannot write (" + std::strerror(errno) + ")");
+        }
+        return;
+    }
+    const std::filesystem::path target = linkTarget(path);
+    const std::filesystem::path folder = target.parent_path().empty() ? "." : target.parent_path();
     if (!std::filesystem::exists(folder, error)) {
         throw Error(path.string() + ": the folder " + folder.string() + " does not exist");
     }
