@@ -49,12 +49,15 @@ class MappedFile
 public:
     MappedFile(const fs::path& path, const std::string& source)
     {
-        const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+        // Non-blocking, so that a FIFO without a writer is refused below
+        // instead of holding the open() forever; regular files ignore it.
+        const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
         if (fd < 0) throw InputError(source + ": cannot open (" + std::strerror(errno) + ")");
         struct stat status {};
         if (::fstat(fd, &status) != 0 || !S_ISREG(status.st_mode)) {
             ::close(fd);
-            throw InputError(source + ": not a regular file");
+            throw InputError(source + ": not a regular file (the readers map whole files: save a "
+                                      "pipe's or a device's content to a file first)");
         }
         mSize = static_cast<std::size_t>(status.st_size);
         if (mSize == 0) {

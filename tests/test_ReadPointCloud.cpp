@@ -8,9 +8,15 @@
 #include <gtest/gtest.h>
 
 #include <charconv>
+#include <chrono>
 #include <cstring>
+#include <future>
 #include <limits>
 #include <random>
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 namespace {
 
@@ -932,6 +938,28 @@ TEST(ReadErrors, EachCaseGivesAOneLineMessageNamingTheFile)
         EXPECT_NE(message.find(errorCase.expected), std::string::npos) << message;
         EXPECT_EQ(message.find('\n'), std::string::npos) << message;
     }
+}
+
+TEST(ReadErrors, FifoWithoutAWriterIsRefusedAtOnce)
+{
+    const TempDir dir;
+    const auto fifo = dir.file("pipe.ply");
+    ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+    auto read = std::async(std::launch::async, [&fifo]() -> std::string {
+        try {
+            vdbseg::readPointCloud(fifo);
+        } catch (const vdbseg::InputError& error) {
+            return error.what();
+        }
+        return "read";
+    });
+    if (read.wait_for(std::chrono::seconds(20)) == std::future_status::timeout) {
+        // Lets a reader blocked in open() go on, so the test ends.
+        const int writer = ::open(fifo.c_str(), O_WRONLY | O_NONBLOCK);
+        if (writer >= 0) ::close(writer);
+        ADD_FAILURE() << "the read waited for a writer";
+    }
+    EXPECT_NE(read.get().find("not a regular file"), std::string::npos);
 }
 
 TEST(ReadErrors, MissingFileAndDirectory)
