@@ -3,6 +3,9 @@
 #include <vdbseg/Error.h>
 
 #include <atomic>
+#include <cerrno>
+#include <cstring>
+#include <fstream>
 #include <string>
 
 #include <unistd.h>
@@ -10,6 +13,31 @@
 namespace vdbseg {
 
 namespace fs = std::filesystem;
+
+namespace {
+
+/// A name for a temporary in @a folder, unique per process and call, and
+/// short whatever the target's name (a long target name plus a suffix could
+/// exceed the file system's 255 bytes).
+fs::path temporaryIn(const fs::path& folder)
+{
+    static std::atomic<unsigned> counter{0};
+    return folder / (".vdbseg-" + std::to_string(::getpid()) + "-" + std::to_string(counter++) + ".tmp");
+}
+
+/// Copies @a from to the device or pipe @a to, checking every write (a
+/// full device, a reader gone).
+void copyInto(const fs::path& from, const fs::path& to, const fs::path& named)
+{
+    std::ifstream in(from, std::ios::binary);
+    std::ofstream out(to, std::ios::binary);
+    if (!in || !out) throw Error(named.string() + ": cannot write (" + std::strerror(errno) + ")");
+    out << in.rdbuf();
+    out.flush();
+    if (!out) throw Error(named.string() + ": cannot write (" + std::strerror(errno) + ")");
+}
+
+} // namespace
 
 fs::path linkTarget(const fs::path& path)
 {
@@ -25,41 +53,61 @@ fs::path linkTarget(const fs::path& path)
     return target;
 }
 
-void writeFileAtomically(const fs::path& path,
-                         const std::function<void(const fs::path& temporaryPath)>& write)
+bool isDeviceOrPipe(const fs::path& path)
 {
-    if (path.empty()) throw Error("an output file name is empty");
-    // A device or a pipe (/dev/null, /dev/stdout on a pipe, a FIFO a reader
-    // waits on) cannot be replaced by a rename and holds no file that could
-    // be left half written: it is written in place.
     std::error_code error;
     const fs::file_status status = fs::status(path, error); // through links
-    if (fs::is_directory(status)) throw Error(path.string() + ": is a folder");
-    if (fs::exists(status) && !fs::is_regular_file(status)) {
-        write(path);
+    return fs::exists(status) && !fs::is_regular_file(status) && !fs::is_directory(status);
+}
+
+StagedFile::StagedFile(const fs::path& path) : mPath(path)
+{
+    if (path.empty()) throw Error("an output file name is empty");
+    std::error_code error;
+    if (fs::is_directory(path, error)) throw Error(path.string() + ": is a folder");
+    if (isDeviceOrPipe(path)) {
+        // A rename would replace the device node; and a writer may need to
+        // seek (OpenVDB's files do): the content is made in a regular file
+        // first and copied in at commit().
+        mCopyInto = true;
+        mTemporary = temporaryIn(fs::temp_directory_path());
         return;
     }
     // A link is written through, as a shell redirection would: the file it
-    // names is replaced (or created) and the link stays.
-    const fs::path target = linkTarget(path);
-    // The temporary lives beside the target so that rename() stays within one
-    // file system and is atomic; its name is unique per process and call.
-    static std::atomic<unsigned> counter{0};
-    fs::path temporary = target;
-    temporary += ".tmp-" + std::to_string(::getpid()) + "-" + std::to_string(counter++);
-    try {
-        write(temporary);
-    } catch (...) {
+    // names is replaced (or created) and the link stays. The temporary lives
+    // beside it so that rename() stays within one file system and is atomic.
+    mTarget = linkTarget(path);
+    mTemporary = temporaryIn(mTarget.parent_path().empty() ? fs::path(".") : mTarget.parent_path());
+}
+
+StagedFile::~StagedFile()
+{
+    if (mCommitted) return;
+    std::error_code ignored;
+    fs::remove(mTemporary, ignored);
+}
+
+void StagedFile::commit()
+{
+    if (mCommitted) return;
+    if (mCopyInto) {
+        copyInto(mTemporary, mPath, mPath);
         std::error_code ignored;
-        fs::remove(temporary, ignored);
-        throw;
+        fs::remove(mTemporary, ignored);
+    } else {
+        std::error_code error;
+        fs::rename(mTemporary, mTarget, error);
+        if (error) throw Error(mPath.string() + ": cannot write (" + error.message() + ")");
     }
-    fs::rename(temporary, target, error);
-    if (error) {
-        std::error_code ignored;
-        fs::remove(temporary, ignored);
-        throw Error(path.string() + ": cannot write (" + error.message() + ")");
-    }
+    mCommitted = true;
+}
+
+void writeFileAtomically(const fs::path& path,
+                         const std::function<void(const fs::path& temporaryPath)>& write)
+{
+    StagedFile staged(path);
+    write(staged.temporaryPath());
+    staged.commit();
 }
 
 } // namespace vdbseg

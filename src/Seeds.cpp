@@ -188,8 +188,13 @@ std::vector<SeedRequest> readSeedsFile(const std::filesystem::path& path)
 {
     const std::string name = path.string();
     std::error_code error;
-    if (std::filesystem::is_directory(path, error)) {
+    const std::filesystem::file_status status = std::filesystem::status(path, error);
+    if (std::filesystem::is_directory(status)) {
         throw InputError(name + ": is a directory, not a seeds file");
+    }
+    // A FIFO no one writes to would hold the open() beyond Ctrl-C's reach.
+    if (std::filesystem::exists(status) && !std::filesystem::is_regular_file(status)) {
+        throw InputError(name + ": not a regular file (save the seeds to a file first)");
     }
     std::ifstream file(path);
     if (!file) throw InputError(name + ": cannot open the seeds file");
@@ -198,6 +203,11 @@ std::vector<SeedRequest> readSeedsFile(const std::filesystem::path& path)
     std::string line;
     for (std::size_t number = 1; std::getline(file, line); ++number) {
         const std::string where = name + ":" + std::to_string(number);
+        if (!line.empty() && line.back() == '\r') line.pop_back();
+        if (line.find('\r') != std::string::npos) {
+            throw InputError(where + ": lines end in a lone carriage return (\\r, classic Mac OS); "
+                                     "convert them to \\n");
+        }
         const std::vector<std::string_view> fields = tokens(std::string_view(line).substr(0, line.find('#')));
         if (fields.empty()) continue;
         if (fields.size() == 1) {

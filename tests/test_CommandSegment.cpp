@@ -728,6 +728,10 @@ TEST(CommandSegment, InvalidSeedsAreClearErrors)
     test::writeFileBytes(nanFile, "nan 0 1\n");
     const auto emptyFile = dir.file("empty.txt");
     test::writeFileBytes(emptyFile, "# nothing\n\n");
+    const auto crFile = dir.file("cr.txt");
+    test::writeFileBytes(crFile, "0\r5\r9\r");
+    const auto fifo = dir.file("fifo.txt");
+    ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
     expectFailuresLeaveNoFile(cube.path, {
         {{}, 2, "no seeds"},
         {{"--seeds", "2000"}, 1, "out of range"},
@@ -743,6 +747,8 @@ TEST(CommandSegment, InvalidSeedsAreClearErrors)
         {{"--seeds-file", badFile.string()}, 1, "bad.txt:2"},
         {{"--seeds-file", nanFile.string()}, 1, "nan.txt:1"},
         {{"--seeds-file", emptyFile.string()}, 1, "empty.txt"},
+        {{"--seeds-file", crFile.string()}, 1, "carriage return"},
+        {{"--seeds-file", fifo.string()}, 1, "not a regular file"},
         {{"--auto-seeds", "0"}, 2, "--auto-seeds"},
         {{"--auto-seeds", "many"}, 2, "--auto-seeds"},
         {{"--auto-seeds", "100000"}, 2, "automatic seeds"},
@@ -857,6 +863,8 @@ TEST(CommandSegment, AbsurdParametersAreUsageErrors)
         {with({"--max-memory", ""}), 2, "--max-memory"},
         {with({"--max-memory", "0.5"}), 2, "--max-memory"},
         {with({"--vdb", ""}), 2, "empty"},
+        // Below float's range it would round to 0, "the default".
+        {with({"--voxel-size", "1e-300"}), 2, "--voxel-size"},
     });
 }
 
@@ -920,7 +928,14 @@ TEST(CommandSegment, OutputsMayNotNameAnInputOrEachOther)
         {{"-o", out, "--fronts-mesh", out}, "--fronts-mesh"},
         {{"-o", out, "--vdb", dir.file("r.json").string(), "--report", dir.file("r.json").string()},
          "is also the --vdb output"},
+        // A link to an output not written yet.
+        {{"-o", out, "--report", dir.file("to_out.json").string()}, "is also the -o output"},
+        // A file the front meshes would replace.
+        {{"-o", (dir.path() / "fronts" / "front_0.obj").string(), "--fronts-mesh",
+          (dir.path() / "fronts").string()}, "is where --fronts-mesh writes front_0.obj"},
+        {{"-o", "/dev/stdout", "--report", "/dev/stdout"}, "is also the -o output"},
     };
+    fs::create_symlink(out, dir.file("to_out.json"));
     for (const auto& [outputs, message] : cases) {
         std::vector<std::string> args = {"segment", cube.path.string(), "--seeds", "0", "-q"};
         args.insert(args.end(), outputs.begin(), outputs.end());
@@ -931,7 +946,7 @@ TEST(CommandSegment, OutputsMayNotNameAnInputOrEachOther)
         EXPECT_EQ(test::readFileBytes(cube.path), before);
         // (entriesIn() names the link by the file it points to: fs::relative
         // resolves links.)
-        EXPECT_EQ(entriesIn(dir.path()), (std::set<std::string>{"cube.ply", "seeds.txt"}));
+        EXPECT_EQ(entriesIn(dir.path()), (std::set<std::string>{"cube.ply", "seeds.txt", "to_out.json"}));
         EXPECT_TRUE(fs::is_symlink(dir.file("link.ply")));
     }
 }
@@ -997,6 +1012,38 @@ TEST(CommandSegment, OutputsGoThroughLinksAndIntoFifosAndDevices)
     EXPECT_EQ(lineCount(result.err), 1u) << result.err;
     EXPECT_NE(result.err.find("No space left on device"), std::string::npos) << result.err;
     EXPECT_EQ(fs::status(full).type(), fs::file_type::character);
+
+    // A later output that fails leaves the earlier ones as they were: an
+    // earlier run's file, a link, and no new file. (A FIFO would be written
+    // first, which cannot be undone, and wait for a reader.)
+    test::writeFileBytes(dir.file("earlier.ply"), "an earlier run's");
+    for (const fs::path& first : {dir.file("earlier.ply"), dir.file("link.ply"), dir.file("new.ply")}) {
+        for (const char* option : {"--report", "--vdb"}) {
+            std::vector<std::string> args = run;
+            args.insert(args.end(), {first.string(), option, full.string()});
+            result = runCli(args);
+            EXPECT_EQ(result.exitCode, 1) << first << " " << option << "\n" << result.err;
+            EXPECT_NE(result.err.find("full: cannot write (No space left on device)"), std::string::npos)
+                << result.err;
+        }
+    }
+    EXPECT_EQ(test::readFileBytes(dir.file("earlier.ply")), "an earlier run's");
+    EXPECT_TRUE(fs::is_symlink(dir.file("link.ply")));
+    EXPECT_EQ(test::readFileBytes(dir.file("target.ply")), expected);
+    EXPECT_FALSE(fs::exists(dir.file("new.ply")));
+}
+
+// The temporary's name does not grow with the target's: a name of 250
+// bytes, valid on the file system, can be written.
+TEST(CommandSegment, LongOutputNamesCanBeWritten)
+{
+    const test::TempDir dir;
+    const Shape cube = writeShape(dir, "cube", 2000);
+    const fs::path output = dir.file(std::string(246, 'a') + ".ply");
+    const auto run = runCli({"segment", cube.path.string(), "--seeds", "0", "-q", "-o", output.string()});
+    EXPECT_EQ(run.exitCode, 0) << run.err;
+    EXPECT_TRUE(fs::exists(output));
+    EXPECT_EQ(entriesIn(dir.path()), (std::set<std::string>{"cube.ply", output.filename().string()}));
 }
 
 /// Starts a segmentation of a cloud big enough to run for several seconds,

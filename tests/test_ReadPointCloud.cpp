@@ -909,6 +909,7 @@ std::vector<ErrorCase> errorCases()
         {"a.pcd", makePcd("ascii", pcdXyz(kPoints)) + "7 8 9\n", "data continues after the 5 points"},
         {"a.pcd", makePcd("binary_compressed", pcdXyz(kPoints)) + std::string(12, '\0'), "12 bytes follow the compressed block"},
         {"a.xyz", "1 2 3\r4 5 6\r7 8 9\r", "lone carriage return"},
+        {"a.xyz", "x,y,z\r1,2,3\r4,5,6\r", "lone carriage return"},
         // non-finite coordinate
         {"a.ply", makePly("binary_big_endian", nanColumns), "point 2 has a non-finite coordinate"},
         {"a.xyz", "1 2 3\nnan 1 1\n", "point 1 has a non-finite coordinate"},

@@ -14,18 +14,56 @@ namespace vdbseg {
 /// @throw Error for a link that cannot be read or a loop of links
 std::filesystem::path linkTarget(const std::filesystem::path& path);
 
-/// @brief Produces @a path through a temporary file in the same folder that is
-///        renamed into place only once @a write returned normally.
+/// @brief True when @a path (through its links) is a device, a FIFO or a
+///        socket: something a rename must not replace.
+bool isDeviceOrPipe(const std::filesystem::path& path);
+
+/// @brief One output file made under a temporary name and put in place by
+///        commit(); destroyed without commit(), it removes the temporary and
+///        leaves the target as it was. Several of them let a run write all its
+///        outputs first and commit them together (all or nothing).
 ///
-/// @a write receives the temporary path and writes the whole file there, by
-/// any means (an ofstream, openvdb::io::File, libpng...). If it throws, the
-/// temporary file is removed, @a path is left as it was, and the exception
-/// propagates. A symbolic link is written through (the file it names is
-/// replaced, the link stays); a path that names a device or a FIFO (such as
-/// /dev/null) is handed to @a write itself, since a rename would replace the
-/// device and there is no file to leave half written.
-/// @throw Error when @a path is empty or a folder, or the temporary file
-///        cannot be renamed to @a path
+/// The temporary lives beside the target (rename() is then atomic), under a
+/// short name of its own. A symbolic link is written through: the file it
+/// names is replaced or created, the link stays. A device or a FIFO (such as
+/// /dev/null, or /dev/stdout on a pipe) is never replaced: the content is
+/// made in a regular file of the temporary folder (writers that seek need
+/// one) and copied into it by commit(), every write checked.
+class StagedFile
+{
+public:
+    /// @throw Error when @a path is empty or a folder, or names a bad link
+    explicit StagedFile(const std::filesystem::path& path);
+    ~StagedFile();
+    StagedFile(const StagedFile&) = delete;
+    StagedFile& operator=(const StagedFile&) = delete;
+
+    /// @brief The output as given.
+    const std::filesystem::path& path() const { return mPath; }
+    /// @brief Where the content is to be written, by any means.
+    const std::filesystem::path& temporaryPath() const { return mTemporary; }
+    /// @brief True when commit() copies into a device or pipe (which cannot
+    ///        be undone) rather than renaming.
+    bool copiesIntoADevice() const { return mCopyInto; }
+    /// @brief Renames (or copies) the content into place.
+    /// @throw Error when that fails; the temporary is then removed by the
+    ///        destructor
+    void commit();
+
+private:
+    std::filesystem::path mPath;      ///< as given
+    std::filesystem::path mTarget;    ///< mPath with its links followed
+    std::filesystem::path mTemporary;
+    bool mCopyInto = false;           ///< a device or pipe: copy, do not rename
+    bool mCommitted = false;
+};
+
+/// @brief Produces @a path through a StagedFile: @a write receives the
+///        temporary path and writes the whole file there, by any means (an
+///        ofstream, openvdb::io::File, libpng...); the file is committed once
+///        @a write returned normally. If it throws, the temporary is removed,
+///        @a path is left as it was, and the exception propagates.
+/// @throw Error as StagedFile
 void writeFileAtomically(const std::filesystem::path& path,
                          const std::function<void(const std::filesystem::path& temporaryPath)>& write);
 

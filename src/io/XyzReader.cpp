@@ -64,6 +64,14 @@ PointCloud readXyz(const ReadContext& context)
     // Before the points: an optional line of names ("x,y,z,label", or
     // CloudCompare's "//X,Y,Z"), then an optional lone count (Leica PTS).
     LineReader lines(context.bytes);
+    // LineReader splits at "\n" only: a file whose lines end in a lone "\r"
+    // (classic Mac OS) would read as one line, a header or one point with
+    // every value a column.
+    std::string_view firstLine;
+    if (LineReader(context.bytes).next(firstLine) && firstLine.find('\r') != std::string_view::npos) {
+        context.fail("line 1: lines end in a lone carriage return (\\r, classic Mac OS); convert "
+                     "them to \\n");
+    }
     LineReader dataStart = lines;
     std::string_view content;
     std::vector<std::string> headerNames;
@@ -87,13 +95,6 @@ PointCloud readXyz(const ReadContext& context)
         } else {
             haveData = true;
         }
-    }
-    // LineReader splits at "\n" only: a file whose lines end in a lone "\r"
-    // (classic Mac OS) would read as one point with every value a column.
-    if (haveData && content.find('\r') != std::string_view::npos) {
-        context.fail("line " + std::to_string(lines.lineNumber()) +
-                     ": lines end in a lone carriage return (\\r, classic Mac OS); convert them "
-                     "to \\n");
     }
     const std::size_t columnCount = haveData ? FieldReader(content, true).countRemaining() : 0;
 

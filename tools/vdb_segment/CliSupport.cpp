@@ -1,5 +1,6 @@
 #include "CliSupport.h"
 
+#include <vdbseg/AtomicFile.h>
 #include <vdbseg/Error.h>
 
 #include <atomic>
@@ -12,6 +13,8 @@
 #include <iostream>
 #include <new>
 #include <sstream>
+
+#include <sys/stat.h>
 
 namespace vdbseg::cli {
 
@@ -95,15 +98,25 @@ CLI::Validator nonEmptyPath()
 
 namespace {
 
-bool sameFile(const std::filesystem::path& a, const std::filesystem::path& b)
+/// @a path absolute, with its links followed (a dangling one too) and its
+/// `.` and `..` resolved: what a write to it creates.
+std::filesystem::path resolvedPath(const std::filesystem::path& path)
 {
     std::error_code error;
-    if (std::filesystem::exists(a, error) && std::filesystem::exists(b, error)) {
-        return std::filesystem::equivalent(a, b, error);
+    const std::filesystem::path resolved =
+        std::filesystem::weakly_canonical(std::filesystem::absolute(linkTarget(path)), error);
+    return error ? std::filesystem::absolute(path).lexically_normal() : resolved;
+}
+
+bool sameFile(const std::filesystem::path& a, const std::filesystem::path& b)
+{
+    // stat() rather than fs::equivalent, which libstdc++ refuses for two
+    // devices or pipes (/dev/stdout twice).
+    struct stat statusA {}, statusB {};
+    if (::stat(a.c_str(), &statusA) == 0 && ::stat(b.c_str(), &statusB) == 0) {
+        return statusA.st_dev == statusB.st_dev && statusA.st_ino == statusB.st_ino;
     }
-    const auto resolvedA = std::filesystem::weakly_canonical(std::filesystem::absolute(a), error);
-    const auto resolvedB = std::filesystem::weakly_canonical(std::filesystem::absolute(b), error);
-    return !error && resolvedA == resolvedB;
+    return resolvedPath(a) == resolvedPath(b);
 }
 
 } // namespace
@@ -143,6 +156,20 @@ CLI::Validator numberIn(double low, double high)
         "NUMBER");
 }
 
+void checkOutsideFolder(const std::vector<NamedPath>& paths, const NamedPath& folder,
+                        const std::function<bool(const std::string& name)>& isFolderOutput)
+{
+    const std::filesystem::path resolvedFolder = resolvedPath(folder.path);
+    for (const NamedPath& named : paths) {
+        const std::filesystem::path resolved = resolvedPath(named.path);
+        if (resolved.parent_path() == resolvedFolder && isFolderOutput(resolved.filename().string())) {
+            throw ParameterError(named.option + " " + named.path.string() + ": is where " +
+                                 folder.option + " writes " + resolved.filename().string() +
+                                 "; choose another file or folder");
+        }
+    }
+}
+
 CLI::Validator positiveNumber() { return numberCheck(false); }
 
 CLI::Validator nonNegativeNumber() { return numberCheck(true); }
@@ -165,6 +192,7 @@ void installSignalHandlers()
 {
     std::signal(SIGINT, onStopSignal);
     std::signal(SIGTERM, onStopSignal);
+    std::signal(SIGHUP, onStopSignal); // the terminal closed
 }
 
 bool stopRequested() { return gStopRequested.load(); }

@@ -24,7 +24,7 @@ enum ExitCode : int {
     kExitSuccess = 0,
     kExitFailure = 1,     ///< bad input, I/O error, failed computation
     kExitUsage = 2,       ///< bad command line or parameter out of range
-    kExitInterrupted = 130 ///< SIGINT or SIGTERM
+    kExitInterrupted = 130 ///< SIGINT, SIGTERM or SIGHUP
 };
 
 /// @brief A subcommand: its CLI11 parser and the body to run once it parsed.
@@ -84,6 +84,13 @@ struct NamedPath
 /// @throw ParameterError naming both options
 void checkDistinctPaths(const std::vector<NamedPath>& inputs, const std::vector<NamedPath>& outputs);
 
+/// @brief Fails when one of @a paths lies directly in the output folder
+///        @a folder under a name that @a isFolderOutput says the run writes
+///        there (such as front_3.obj).
+/// @throw ParameterError naming both options
+void checkOutsideFolder(const std::vector<NamedPath>& paths, const NamedPath& folder,
+                        const std::function<bool(const std::string& name)>& isFolderOutput);
+
 /// @brief CLI11's message for a bad command line on ONE line, like every
 ///        other error: "vdb_segment segment: error: ... (see --help)".
 std::string commandLineFailureMessage(const CLI::App* tool, const CLI::Error& error);
@@ -92,11 +99,11 @@ std::string commandLineFailureMessage(const CLI::App* tool, const CLI::Error& er
 ///        (0 keeps every core).
 std::shared_ptr<tbb::global_control> limitThreads(int threads);
 
-/// @brief Makes SIGINT and SIGTERM request a clean stop: the running stage
+/// @brief Makes SIGINT, SIGTERM and SIGHUP request a clean stop: the running stage
 ///        sees it through ConsoleInterrupter::wasInterrupted().
 void installSignalHandlers();
 
-/// @brief True once SIGINT or SIGTERM arrived.
+/// @brief True once SIGINT, SIGTERM or SIGHUP arrived.
 bool stopRequested();
 
 /// @brief Interrupter of the CLI: prints each stage's name and its wall time

@@ -82,7 +82,12 @@ std::filesystem::path makeFolder(const std::filesystem::path& folder)
            !std::filesystem::exists(outermost.parent_path(), error)) {
         outermost = outermost.parent_path();
     }
-    std::filesystem::create_directories(folder);
+    try {
+        std::filesystem::create_directories(folder);
+    } catch (...) {
+        std::filesystem::remove_all(outermost, error); // the part it made
+        throw;
+    }
     return outermost;
 }
 

@@ -13,6 +13,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <regex>
 #include <string>
 
 namespace vdbseg::cli {
@@ -45,8 +46,17 @@ void runSegment(const SegmentArguments& args)
     std::vector<NamedPath> outputs = {{"-o", args.outputs.ply}};
     if (args.outputs.vdb) outputs.push_back({"--vdb", *args.outputs.vdb});
     if (args.outputs.report) outputs.push_back({"--report", *args.outputs.report});
-    if (args.outputs.frontsMesh) outputs.push_back({"--fronts-mesh", *args.outputs.frontsMesh});
     checkDistinctPaths(inputs, outputs);
+    if (args.outputs.frontsMesh) {
+        const NamedPath folder{"--fronts-mesh", *args.outputs.frontsMesh};
+        checkDistinctPaths(inputs, {folder});
+        checkDistinctPaths(outputs, {folder});
+        std::vector<NamedPath> others = inputs;
+        others.insert(others.end(), outputs.begin(), outputs.end());
+        checkOutsideFolder(others, folder, [](const std::string& name) {
+            return std::regex_match(name, std::regex("front_[0-9]+\\.obj"));
+        });
+    }
     checkSegmentationOutputs(args.outputs);
     SegmentationOptions options = args.segmentation.resolve();
     options.geometry = args.geometry.resolve();

@@ -182,7 +182,7 @@ void addSegmentationOptions(CLI::App& command, SegmentationArguments& args)
     CLI::Option* voxelSize =
         command.add_option("--voxel-size", o.voxelSize.voxelSize,
                            "Voxel size in world units (default: --voxel-factor x mean spacing)")
-            ->check(positiveNumber())
+            ->check(numberIn(1e-30, 1e30)) // a float; 0 would mean "the default"
             ->type_name("H");
     CLI::Option* resolution =
         command.add_option("--resolution", o.voxelSize.resolution,

@@ -11,6 +11,7 @@
 #include <cstring>
 #include <fstream>
 #include <map>
+#include <memory>
 #include <sstream>
 #include <string>
 
@@ -251,6 +252,20 @@ void checkSegmentationOutputs(const SegmentationOutputs& outputs)
     }
 }
 
+namespace {
+
+/// Removes the temporaries of @a staged not committed and the folder a run
+/// created for its front meshes.
+void removeStaged(std::vector<std::unique_ptr<StagedFile>>& staged,
+                  const std::optional<std::filesystem::path>& createdFolder)
+{
+    staged.clear();
+    std::error_code ignored;
+    if (createdFolder) std::filesystem::remove_all(*createdFolder, ignored);
+}
+
+} // namespace
+
 void writeSegmentationOutputs(const SegmentationOutputs& outputs, const std::filesystem::path& input,
                               const PointCloud& cloud, const SegmentationResult& result,
                               const SegmentationArguments& segmentation,
@@ -258,9 +273,27 @@ void writeSegmentationOutputs(const SegmentationOutputs& outputs, const std::fil
                               const std::vector<std::string>& warnings,
                               const std::vector<FrontSnapshot>& snapshots)
 {
-    // Removed again if a later output fails (a full disk, a folder that
-    // vanished): a failed run leaves no output behind.
-    std::vector<std::filesystem::path> written;
+    // Every output is made under a temporary name first and all are put in
+    // place at the end: a failure (a full disk, a folder that vanished)
+    // leaves every target as it was, including the files an earlier run
+    // wrote there and devices, which a removal would delete.
+    std::vector<std::unique_ptr<StagedFile>> staged;
+    const auto stage = [&staged](const std::filesystem::path& path) {
+        staged.push_back(std::make_unique<StagedFile>(path));
+        return staged.back()->temporaryPath();
+    };
+    // A writer's message names the file it wrote, the temporary: the user
+    // gave the target.
+    const auto namingTargets = [&staged](const std::string& message) {
+        std::string named = message;
+        for (std::size_t i = 0; i < staged.size(); ++i) {
+            const std::string temporary = staged[i]->temporaryPath().string();
+            for (std::size_t at = named.find(temporary); at != std::string::npos; at = named.find(temporary)) {
+                named.replace(at, temporary.size(), staged[i]->path().string());
+            }
+        }
+        return named;
+    };
     std::optional<std::filesystem::path> createdFolder;
     try {
         PointCloud labelled = cloud;
@@ -272,13 +305,11 @@ void writeSegmentationOutputs(const SegmentationOutputs& outputs, const std::fil
         ply.encoding = outputs.ascii ? PlyEncoding::Ascii : PlyEncoding::BinaryLittleEndian;
         ply.comments.push_back("vdb_segment segment: " + segmentation.describe());
         ply.comments.push_back("geometry: " + geometry.describe());
-        writePly(labelled, outputs.ply, ply);
-        written.push_back(outputs.ply);
+        writePly(labelled, stage(outputs.ply), ply);
 
         if (outputs.vdb) {
-            writeSegmentationVdb(*outputs.vdb, result, cloud.positions,
+            writeSegmentationVdb(stage(*outputs.vdb), result, cloud.positions,
                                  segmentation.metadata(geometry), snapshots);
-            written.push_back(*outputs.vdb);
         }
         if (outputs.frontsMesh) {
             const std::filesystem::path missing = outermostMissing(*outputs.frontsMesh);
@@ -287,20 +318,28 @@ void writeSegmentationOutputs(const SegmentationOutputs& outputs, const std::fil
             for (std::size_t k = 0; k < result.fronts.size(); ++k) {
                 const TriangleMesh mesh = extractZeroSurface(
                     *frontRegionLevelSet(*result.voxelLabels, static_cast<std::int32_t>(k)));
-                const auto path = *outputs.frontsMesh / ("front_" + std::to_string(k) + ".obj");
-                writeMeshObj(mesh, path);
-                written.push_back(path);
+                writeMeshObj(mesh, stage(*outputs.frontsMesh / ("front_" + std::to_string(k) + ".obj")));
             }
         }
         if (outputs.report) {
-            writeSegmentationReport(*outputs.report, input, cloud.positions, result, segmentation,
-                                    geometry, warnings);
-            written.push_back(*outputs.report);
+            writeSegmentationReport(stage(*outputs.report), input, cloud.positions, result,
+                                    segmentation, geometry, warnings);
         }
+        // Devices first: a full one fails the run before any file is
+        // replaced, while a rename in the target's own folder hardly fails.
+        for (const auto& file : staged) {
+            if (file->copiesIntoADevice()) file->commit();
+        }
+        for (const auto& file : staged) file->commit();
+    } catch (const InterruptedError&) {
+        removeStaged(staged, createdFolder);
+        throw;
+    } catch (const Error& error) {
+        const std::string message = namingTargets(error.what());
+        removeStaged(staged, createdFolder);
+        throw Error(message);
     } catch (...) {
-        std::error_code ignored;
-        for (const std::filesystem::path& path : written) std::filesystem::remove(path, ignored);
-        if (createdFolder) std::filesystem::remove_all(*createdFolder, ignored);
+        removeStaged(staged, createdFolder);
         throw;
     }
 }

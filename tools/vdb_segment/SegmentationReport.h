@@ -75,7 +75,9 @@ void checkSegmentationOutputs(const SegmentationOutputs& outputs);
 /// @brief Writes every output of @a outputs (each atomically): @a cloud's
 ///        points with the estimated normals, int `label`, uchar `red green
 ///        blue` (labelColor()) and float `curvature` (the speed measure).
-///        All or nothing: when one fails, those already written are removed.
+///        All or nothing: each is made under a temporary name and all are
+///        put in place at the end (StagedFile), so a failure leaves every
+///        target as it was.
 /// @param input     names the input in the report
 /// @param warnings  the run's warnings, for the report (segmentationReport())
 void writeSegmentationOutputs(const SegmentationOutputs& outputs, const std::filesystem::path& input,
