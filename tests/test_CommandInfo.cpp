@@ -7,6 +7,12 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <cstdlib>
+
+#include <sys/stat.h>
+#include <sys/sysmacros.h>
+#include <sys/wait.h>
+
 namespace {
 
 using vdbseg::test::runCli;
@@ -113,6 +119,25 @@ TEST(CommandInfo, BadInputExitsOneWithOneLine)
     EXPECT_EQ(result.exitCode, 1);
     EXPECT_EQ(result.err, "vdb_segment info: error: " + broken.string() +
                               ": truncated data: the file ends after 1 of 3 vertices\n");
+}
+
+// Output that cannot reach stdout (a full device) is an error, not a success.
+TEST(CommandInfo, AFullStandardOutputIsAnError)
+{
+    const TempDir dir;
+    const auto cloud = dir.file("sphere.ply");
+    vdbseg::writePly(vdbseg::test::shape("sphere", 200), cloud);
+    // A device of its own (creating one takes root), so that no device of the
+    // machine's is at stake.
+    const auto full = dir.file("full");
+    if (::mknod(full.c_str(), S_IFCHR | 0666, makedev(1, 7)) != 0) GTEST_SKIP() << "mknod needs root";
+    const std::string command = vdbseg::test::cliPath() + " info --json -q '" + cloud.string() +
+                                "' > '" + full.string() + "' 2> '" + dir.file("err.txt").string() + "'";
+    const int status = std::system(command.c_str());
+    ASSERT_TRUE(WIFEXITED(status));
+    EXPECT_EQ(WEXITSTATUS(status), 1);
+    const std::string err = vdbseg::test::readFileBytes(dir.file("err.txt"));
+    EXPECT_NE(err.find("cannot write to the standard output (No space left on device)"), std::string::npos) << err;
 }
 
 TEST(CommandInfo, BadUsageExitsTwo)

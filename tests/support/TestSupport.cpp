@@ -147,6 +147,8 @@ ProcessResult CliProcess::wait(int timeoutSeconds)
     return result;
 }
 
+std::string cliPath() { return VDBSEG_CLI_PATH; }
+
 ProcessResult runCli(const std::vector<std::string>& args, int timeoutSeconds)
 {
     return CliProcess(args).wait(timeoutSeconds);

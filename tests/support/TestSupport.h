@@ -80,6 +80,10 @@ private:
     bool mEnded = false;
 };
 
+/// @brief Path of the vdb_segment executable of this build, for a test that
+///        needs a shell around it (a redirection runCli() cannot express).
+std::string cliPath();
+
 /// @brief Runs the vdb_segment executable of this build with @a args and
 ///        waits for it (at most @a timeoutSeconds, then kills it).
 ProcessResult runCli(const std::vector<std::string>& args, int timeoutSeconds = 600);

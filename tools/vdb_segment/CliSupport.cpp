@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <csignal>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <iostream>
 #include <new>
@@ -237,6 +238,13 @@ int runReportingErrors(const std::string& command, const std::function<void()>& 
     const std::string prefix = "vdb_segment " + command + ": error: ";
     try {
         body();
+        // What went to stdout (info's, eval's JSON) must have arrived: a full
+        // disk or device would otherwise pass unnoticed.
+        std::cout.flush();
+        if (std::fflush(stdout) != 0 || std::ferror(stdout) || !std::cout) {
+            std::cerr << prefix << "cannot write to the standard output (" << std::strerror(errno) << ")\n";
+            return kExitFailure;
+        }
         if (stopRequested()) {
             // The stop came while the outputs were being written, which is
             // not interrupted (all or nothing): they are complete.
