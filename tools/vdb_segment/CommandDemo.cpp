@@ -36,12 +36,10 @@ struct DemoArguments
 };
 
 /// One segmentation of the demo: run, write into @a staging, render, score.
-void segmentAndReport(const DemoArguments& args, const std::filesystem::path& staging,
-                      const PointCloud& shape, const SeedSpec& seeds, const std::string& name,
-                      ConsoleInterrupter& interrupter)
+void segmentAndReport(const DemoArguments& args, const SegmentationOptions& options,
+                      const std::filesystem::path& staging, const PointCloud& shape,
+                      const SeedSpec& seeds, const std::string& name, ConsoleInterrupter& interrupter)
 {
-    SegmentationOptions options = args.segmentation.resolve();
-    options.geometry = args.geometry.resolve();
     const SegmentationResult result = segmentPointCloud(shape, seeds, options, &interrupter);
 
     SegmentationOutputs outputs;
@@ -71,31 +69,18 @@ void segmentAndReport(const DemoArguments& args, const std::filesystem::path& st
 std::filesystem::path makeFolder(const std::filesystem::path& folder)
 {
     std::error_code error;
-    if (std::filesystem::exists(folder, error)) {
-        if (!std::filesystem::is_directory(folder, error)) {
-            throw Error("--output-dir " + folder.string() + ": is a file, not a folder");
-        }
-        return {};
+    if (std::filesystem::exists(folder, error) && !std::filesystem::is_directory(folder, error)) {
+        throw Error("--output-dir " + folder.string() + ": is a file, not a folder");
     }
-    std::filesystem::path outermost = folder;
-    while (outermost.has_parent_path() && outermost.parent_path() != outermost &&
-           !std::filesystem::exists(outermost.parent_path(), error)) {
-        outermost = outermost.parent_path();
-    }
-    try {
-        std::filesystem::create_directories(folder);
-    } catch (...) {
-        std::filesystem::remove_all(outermost, error); // the part it made
-        throw;
-    }
-    return outermost;
+    return createFolders(folder);
 }
 
 void runDemo(const DemoArguments& args)
 {
     const int partCount = shapeInfo(args.shape).partCount; // an unknown shape fails before any file
-    args.segmentation.resolve();
-    args.geometry.resolve();
+    // Resolved first, so that a bad option fails before any file.
+    SegmentationOptions options = args.segmentation.resolve();
+    options.geometry = args.geometry.resolve();
     const auto threadLimit = limitThreads(args.run.threads);
     ConsoleInterrupter interrupter(args.run.quiet);
 
@@ -117,11 +102,11 @@ void runDemo(const DemoArguments& args)
 
         SeedSpec truthSeeds;
         truthSeeds.explicitSeeds = seedsFromLabels(shape.positions, shape.intAttributes.at("label"));
-        segmentAndReport(args, staging, shape, truthSeeds, "true_part_seeds", interrupter);
+        segmentAndReport(args, options, staging, shape, truthSeeds, "true_part_seeds", interrupter);
 
         SeedSpec autoSeeds;
         autoSeeds.automatic = parseAutoSeeds("auto");
-        segmentAndReport(args, staging, shape, autoSeeds, "automatic_seeds", interrupter);
+        segmentAndReport(args, options, staging, shape, autoSeeds, "automatic_seeds", interrupter);
 
         for (const auto& entry : std::filesystem::directory_iterator(staging)) {
             const std::filesystem::path target = args.folder / entry.path().filename();

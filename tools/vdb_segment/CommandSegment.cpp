@@ -13,7 +13,6 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
-#include <regex>
 #include <string>
 
 namespace vdbseg::cli {
@@ -53,9 +52,7 @@ void runSegment(const SegmentArguments& args)
         checkDistinctPaths(outputs, {folder});
         std::vector<NamedPath> others = inputs;
         others.insert(others.end(), outputs.begin(), outputs.end());
-        checkOutsideFolder(others, folder, [](const std::string& name) {
-            return std::regex_match(name, std::regex("front_[0-9]+\\.obj"));
-        });
+        checkOutsideFolder(others, folder, isFrontMeshName);
     }
     checkSegmentationOutputs(args.outputs);
     SegmentationOptions options = args.segmentation.resolve();

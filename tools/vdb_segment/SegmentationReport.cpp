@@ -14,6 +14,7 @@
 #include <memory>
 #include <sstream>
 #include <string>
+#include <string_view>
 
 #include <unistd.h>
 
@@ -218,10 +219,10 @@ void checkWritableFolder(const std::filesystem::path& folder, const std::filesys
 void checkWritableFile(const std::filesystem::path& path)
 {
     std::error_code error;
-    const std::filesystem::file_status status = std::filesystem::status(path, error);
-    if (std::filesystem::is_directory(status)) throw Error(path.string() + ": is a folder");
-    // A device or a pipe is written in place (writeFileAtomically()).
-    if (std::filesystem::exists(status) && !std::filesystem::is_regular_file(status)) {
+    if (std::filesystem::is_directory(path, error)) throw Error(path.string() + ": is a folder");
+    // A device or a pipe is written by a copy into it (StagedFile), not in
+    // its folder.
+    if (isDeviceOrPipe(path)) {
         if (::access(path.c_str(), W_OK) != 0) {
             throw Error(path.string() + ": cannot write (" + std::strerror(errno) + ")");
         }
@@ -236,6 +237,32 @@ void checkWritableFile(const std::filesystem::path& path)
 }
 
 } // namespace
+
+std::filesystem::path createFolders(const std::filesystem::path& folder)
+{
+    const std::filesystem::path outermost = outermostMissing(folder);
+    try {
+        std::filesystem::create_directories(folder);
+    } catch (...) {
+        std::error_code ignored;
+        if (!outermost.empty()) std::filesystem::remove_all(outermost, ignored); // the part it made
+        throw;
+    }
+    return outermost;
+}
+
+std::string frontMeshName(std::size_t front) { return "front_" + std::to_string(front) + ".obj"; }
+
+bool isFrontMeshName(const std::string& name)
+{
+    constexpr std::string_view prefix = "front_", suffix = ".obj";
+    if (name.size() <= prefix.size() + suffix.size() || name.compare(0, prefix.size(), prefix) != 0 ||
+        name.compare(name.size() - suffix.size(), suffix.size(), suffix) != 0) {
+        return false;
+    }
+    const std::string digits = name.substr(prefix.size(), name.size() - prefix.size() - suffix.size());
+    return digits.find_first_not_of("0123456789") == std::string::npos;
+}
 
 void checkSegmentationOutputs(const SegmentationOutputs& outputs)
 {
@@ -312,13 +339,12 @@ void writeSegmentationOutputs(const SegmentationOutputs& outputs, const std::fil
                                  segmentation.metadata(geometry), snapshots);
         }
         if (outputs.frontsMesh) {
-            const std::filesystem::path missing = outermostMissing(*outputs.frontsMesh);
-            std::filesystem::create_directories(*outputs.frontsMesh);
-            if (!missing.empty()) createdFolder = missing;
+            const std::filesystem::path created = createFolders(*outputs.frontsMesh);
+            if (!created.empty()) createdFolder = created;
             for (std::size_t k = 0; k < result.fronts.size(); ++k) {
                 const TriangleMesh mesh = extractZeroSurface(
                     *frontRegionLevelSet(*result.voxelLabels, static_cast<std::int32_t>(k)));
-                writeMeshObj(mesh, stage(*outputs.frontsMesh / ("front_" + std::to_string(k) + ".obj")));
+                writeMeshObj(mesh, stage(*outputs.frontsMesh / frontMeshName(k)));
             }
         }
         if (outputs.report) {

@@ -66,6 +66,17 @@ struct SegmentationOutputs
     std::optional<std::filesystem::path> report;     ///< the JSON report
 };
 
+/// @brief create_directories(@a folder), taking back the folders it made if
+///        it fails part way.
+/// @return the outermost folder it created; empty when @a folder existed
+std::filesystem::path createFolders(const std::filesystem::path& folder);
+
+/// @brief File name of front @a front's mesh in the --fronts-mesh folder.
+std::string frontMeshName(std::size_t front);
+
+/// @brief Whether @a name is one frontMeshName() gives.
+bool isFrontMeshName(const std::string& name);
+
 /// @brief Fails before any computation when an output of @a outputs could
 ///        not be written: a file whose folder is missing or is not writable,
 ///        or a folder where the file goes; a --fronts-mesh path under a file.
