@@ -440,9 +440,17 @@ TEST(CommandSegment, ReportIsConsistentWithThePly)
         EXPECT_NE(std::find(rim.begin(), rim.end(), labels[first]), rim.end()) << first;
     }
     EXPECT_EQ(zonePoints, json["unlabeled_before_cut"].get<std::size_t>());
+    double stages = 0.0;
     for (const char* stage : {"geometry", "seeds", "grid", "evolution", "cut"}) {
         EXPECT_GE(json["seconds"][stage].get<double>(), 0.0) << stage;
+        stages += json["seconds"][stage].get<double>();
     }
+    // The command's own clock spans the library's stages, one after the
+    // other, between its reading and its writing.
+    const double read = json["seconds"]["read"], write = json["seconds"]["write"];
+    EXPECT_GT(read, 0.0);
+    EXPECT_GT(write, 0.0);
+    EXPECT_GE(json["seconds"]["read_to_write"].get<double>(), read + stages + write);
     // The passes of the evolution, and where its band lay.
     const nlohmann::json& evolution = json["evolution"];
     for (const char* pass : {"advection", "band_rebuild", "trim", "claims"}) {

@@ -41,6 +41,7 @@ struct Arguments
     float smoothing = SegmentationOptions{}.geometry.smoothing.sigma;
     bool pathSpeedCap = FrontOptions{}.pathSpeedCap;
     float stopSpeed = FrontOptions{}.stopSpeed;
+    float cfl = FrontOptions{}.cfl;
     bool featureNormalsForCut = SegmentationOptions{}.featureNormalsForCut;
     float voxelFactor = VoxelSizeOptions{}.spacingFactor;
     std::size_t workingPoints = SegmentationOptions{}.workingPoints;
@@ -77,6 +78,7 @@ void run(const Arguments& args)
                     law.exponent = args.exponent;
                     options.fronts.pathSpeedCap = args.pathSpeedCap;
                     options.fronts.stopSpeed = args.stopSpeed;
+                    options.fronts.cfl = args.cfl;
                     options.featureNormalsForCut = args.featureNormalsForCut;
                     options.voxelSize.spacingFactor = args.voxelFactor;
                     options.cut.neighbors = args.cutNeighbors;
@@ -109,6 +111,7 @@ void run(const Arguments& args)
                             {"crease_offsets", {args.creaseOffsets.concave, args.creaseOffsets.convex}},
                             {"path_speed_cap", args.pathSpeedCap},
                             {"stop_speed", args.stopSpeed},
+                            {"cfl", args.cfl},
                             {"feature_normals_for_cut", args.featureNormalsForCut},
                             {"voxel_factor", args.voxelFactor}, {"voxel_size", result.voxelSize},
                             {"working_points", result.workingPointCount()},
@@ -160,6 +163,7 @@ int main(int argc, char** argv)
         ->expected(2);
     app.add_flag("!--no-path-cap", args.pathSpeedCap, "Fronts without the path speed cap");
     app.add_option("--stop-speed", args.stopSpeed, "Front stop speed, fraction of F_A");
+    app.add_option("--cfl", args.cfl, "Largest move of a front per step, voxels")->check(CLI::Range(0.01, 0.9));
     app.add_flag("!--geometry-normals-for-cut", args.featureNormalsForCut,
                  "Cut with the geometry stage's normals instead of the feature normals");
     app.add_option("--voxel-factor", args.voxelFactor, "Voxel size in mean point spacings")

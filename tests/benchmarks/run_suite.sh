@@ -161,12 +161,14 @@ if [ -f "$DATA_DIR/bun_zipper.ply" ]; then
   showcase bunny "$DATA_DIR/bun_zipper.ply" "--view 20,15" -- \
     --seeds-file tests/benchmarks/bunny_seeds.txt
   # The bunny's speed goal is judged on the median of several runs of the
-  # same command: one run on this VM lands anywhere in a band of +-10%.
+  # same command: one run on this VM lands anywhere in a band of +-10%. Each
+  # run's report gives its span from reading to writing (seconds.read_to_write).
   : > "$BENCH_OUT/bunny_runs.jsonl"
   for _ in $(seq "$BENCH_BUNNY_RUNS"); do
-    run "$BENCH/bench_report" time --json "$BENCH_OUT/bunny_runs.jsonl" --name bunny -- \
+    run "$BENCH/bench_report" time --json "$BENCH_OUT/bunny_runs.jsonl" --name bunny \
+      --report "$SHOW/bunny_run.json" -- \
       "$CLI" segment "$DATA_DIR/bun_zipper.ply" -o "$SHOW/bunny_run.ply" --quiet \
-      --seeds-file tests/benchmarks/bunny_seeds.txt
+      --seeds-file tests/benchmarks/bunny_seeds.txt --report "$SHOW/bunny_run.json"
   done
 else
   echo "(bunny $DATA_DIR/bun_zipper.ply not present: its showcase is skipped)"

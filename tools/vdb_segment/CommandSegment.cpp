@@ -10,6 +10,7 @@
 #include <vdbseg/ReadPointCloud.h>
 #include <vdbseg/Segmentation.h>
 
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -60,8 +61,11 @@ void runSegment(const SegmentArguments& args)
 
     const auto threadLimit = limitThreads(args.run.threads);
     ConsoleInterrupter interrupter(args.run.quiet);
+    InputClock inputClock{std::chrono::steady_clock::now()};
     PointCloud cloud = readPointCloud(args.input, args.read, nullptr, &interrupter);
     validateCoordinateRange(cloud, args.input.string());
+    inputClock.readSeconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - inputClock.readStarted).count();
 
     std::vector<FrontSnapshot> snapshots;
     EvolutionObserver observer;
@@ -78,7 +82,7 @@ void runSegment(const SegmentArguments& args)
     {
         ScopedOperation operation(&interrupter, "write");
         writeSegmentationOutputs(args.outputs, args.input, cloud, result, args.segmentation,
-                                 args.geometry, warnings, snapshots);
+                                 args.geometry, warnings, snapshots, inputClock);
     }
     if (!args.run.quiet) {
         printSegmentationSummary(result, cloud.size());

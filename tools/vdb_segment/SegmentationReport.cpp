@@ -7,6 +7,7 @@
 #include <vdbseg/WritePointCloud.h>
 
 #include <cerrno>
+#include <chrono>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -75,7 +76,8 @@ nlohmann::ordered_json segmentationReport(const std::filesystem::path& input,
                                           const SegmentationResult& result,
                                           const SegmentationArguments& segmentation,
                                           const GeometryArguments& geometry,
-                                          const std::vector<std::string>& warnings)
+                                          const std::vector<std::string>& warnings,
+                                          const std::optional<InputOutputSeconds>& inputOutput)
 {
     nlohmann::ordered_json report;
     report["input"] = input.string();
@@ -169,6 +171,11 @@ nlohmann::ordered_json segmentationReport(const std::filesystem::path& input,
                          {"evolution", result.seconds.evolution},
                          {"cut", result.seconds.cut},
                          {"working_set", result.seconds.workingSet}};
+    if (inputOutput) {
+        report["seconds"]["read"] = inputOutput->read;
+        report["seconds"]["write"] = inputOutput->write;
+        report["seconds"]["read_to_write"] = inputOutput->readToWrite;
+    }
     report["peak_memory_bytes"] = peakMemoryBytes();
     report["parameters"] = segmentation.metadata(geometry);
     return report;
@@ -179,9 +186,11 @@ void writeSegmentationReport(const std::filesystem::path& path, const std::files
                              const SegmentationResult& result,
                              const SegmentationArguments& segmentation,
                              const GeometryArguments& geometry,
-                             const std::vector<std::string>& warnings)
+                             const std::vector<std::string>& warnings,
+                             const std::optional<InputOutputSeconds>& inputOutput)
 {
-    const std::string text = segmentationReport(input, positions, result, segmentation, geometry, warnings).dump(2) + "\n";
+    const std::string text =
+        segmentationReport(input, positions, result, segmentation, geometry, warnings, inputOutput).dump(2) + "\n";
     writeFileAtomically(path, [&](const std::filesystem::path& temporary) {
         std::ofstream out(temporary, std::ios::binary);
         out << text;
@@ -298,8 +307,11 @@ void writeSegmentationOutputs(const SegmentationOutputs& outputs, const std::fil
                               const SegmentationArguments& segmentation,
                               const GeometryArguments& geometry,
                               const std::vector<std::string>& warnings,
-                              const std::vector<FrontSnapshot>& snapshots)
+                              const std::vector<FrontSnapshot>& snapshots,
+                              const std::optional<InputClock>& inputClock)
 {
+    using Clock = std::chrono::steady_clock;
+    const Clock::time_point writeStarted = Clock::now();
     // Every output is made under a temporary name first and all are put in
     // place at the end: a failure (a full disk, a folder that vanished)
     // leaves every target as it was, including the files an earlier run
@@ -348,8 +360,17 @@ void writeSegmentationOutputs(const SegmentationOutputs& outputs, const std::fil
             }
         }
         if (outputs.report) {
+            // The report cannot time its own writing, nor the renames after it.
+            std::optional<InputOutputSeconds> inputOutput;
+            if (inputClock) {
+                const Clock::time_point written = Clock::now();
+                inputOutput = InputOutputSeconds{
+                    inputClock->readSeconds,
+                    std::chrono::duration<double>(written - writeStarted).count(),
+                    std::chrono::duration<double>(written - inputClock->readStarted).count()};
+            }
             writeSegmentationReport(stage(*outputs.report), input, cloud.positions, result,
-                                    segmentation, geometry, warnings);
+                                    segmentation, geometry, warnings, inputOutput);
         }
         // Devices first: a full one fails the run before any file is
         // replaced, while a rename in the target's own folder hardly fails.

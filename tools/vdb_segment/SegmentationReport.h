@@ -10,6 +10,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <chrono>
 #include <cstddef>
 #include <filesystem>
 #include <optional>
@@ -34,10 +35,29 @@ std::vector<std::string> stalledFrontWarnings(const std::vector<Eigen::Vector3f>
                                               const SegmentationResult& result,
                                               const SegmentationOptions& options);
 
+/// @brief The command's own clock around the library's stages
+///        (SegmentationResult::seconds): when it began to read its input and
+///        how long reading and checking it took.
+struct InputClock
+{
+    std::chrono::steady_clock::time_point readStarted; ///< before the input was opened
+    double readSeconds = 0.0;                          ///< reading and checking the input
+};
+
+/// @brief Seconds the command spent outside the library's stages, for the
+///        report: the span the speed goal of the bunny is judged on
+///        (docs/benchmarks.md) is readToWrite.
+struct InputOutputSeconds
+{
+    double read = 0.0;        ///< reading and checking the input
+    double write = 0.0;       ///< writing every output but the report itself
+    double readToWrite = 0.0; ///< from opening the input to the end of those writes
+};
+
 /// @brief The report as JSON: per segment its seed, where its front started,
 ///        points, steps and stop reason; unlabeled points before and after
-///        the cut; the cut's zones; the run's warnings; stage seconds;
-///        peak memory; every parameter.
+///        the cut; the cut's zones; the run's warnings; stage seconds (with
+///        @a inputOutput's when given); peak memory; every parameter.
 /// @param positions  the N points of the segmented cloud
 /// @param warnings   stalledFrontWarnings() of the run, computed once by the
 ///                   caller, which also prints them
@@ -46,7 +66,8 @@ nlohmann::ordered_json segmentationReport(const std::filesystem::path& input,
                                           const SegmentationResult& result,
                                           const SegmentationArguments& segmentation,
                                           const GeometryArguments& geometry,
-                                          const std::vector<std::string>& warnings);
+                                          const std::vector<std::string>& warnings,
+                                          const std::optional<InputOutputSeconds>& inputOutput = std::nullopt);
 
 /// @brief segmentationReport() written to @a path, atomically.
 void writeSegmentationReport(const std::filesystem::path& path, const std::filesystem::path& input,
@@ -54,7 +75,8 @@ void writeSegmentationReport(const std::filesystem::path& path, const std::files
                              const SegmentationResult& result,
                              const SegmentationArguments& segmentation,
                              const GeometryArguments& geometry,
-                             const std::vector<std::string>& warnings);
+                             const std::vector<std::string>& warnings,
+                             const std::optional<InputOutputSeconds>& inputOutput = std::nullopt);
 
 /// @brief Where a run's outputs go; absent ones are not written.
 struct SegmentationOutputs
@@ -89,14 +111,17 @@ void checkSegmentationOutputs(const SegmentationOutputs& outputs);
 ///        All or nothing: each is made under a temporary name and all are
 ///        put in place at the end (StagedFile), so a failure leaves every
 ///        target as it was.
-/// @param input     names the input in the report
-/// @param warnings  the run's warnings, for the report (segmentationReport())
+/// @param input       names the input in the report
+/// @param warnings    the run's warnings, for the report (segmentationReport())
+/// @param inputClock  when given, the report's "seconds" also tell the
+///                    reading, the writing and the span from one to the other
 void writeSegmentationOutputs(const SegmentationOutputs& outputs, const std::filesystem::path& input,
                               const PointCloud& cloud, const SegmentationResult& result,
                               const SegmentationArguments& segmentation,
                               const GeometryArguments& geometry,
                               const std::vector<std::string>& warnings,
-                              const std::vector<FrontSnapshot>& snapshots = {});
+                              const std::vector<FrontSnapshot>& snapshots = {},
+                              const std::optional<InputClock>& inputClock = std::nullopt);
 
 /// @brief A few lines on stderr: segments, unlabeled before/after the cut,
 ///        why fronts stopped, stage seconds.
