@@ -6,6 +6,8 @@
 #include <cerrno>
 #include <cstring>
 #include <fstream>
+#include <mutex>
+#include <set>
 #include <string>
 
 #include <unistd.h>
@@ -35,6 +37,40 @@ void copyInto(const fs::path& from, const fs::path& to, const fs::path& named)
     out << in.rdbuf();
     out.flush();
     if (!out) throw Error(named.string() + ": cannot write (" + std::strerror(errno) + ")");
+}
+
+/// The temporaries of the StagedFiles alive in this process. Each is private
+/// to the output that made it, so writeFileAtomically() writes one in place:
+/// a second temporary would only add a rename, and a writer's message would
+/// name a file its caller never saw.
+class LiveTemporaries
+{
+public:
+    void add(const fs::path& path)
+    {
+        const std::lock_guard<std::mutex> lock(mMutex);
+        mPaths.insert(path);
+    }
+    void remove(const fs::path& path)
+    {
+        const std::lock_guard<std::mutex> lock(mMutex);
+        mPaths.erase(path);
+    }
+    bool contains(const fs::path& path) const
+    {
+        const std::lock_guard<std::mutex> lock(mMutex);
+        return mPaths.count(path) > 0;
+    }
+
+private:
+    mutable std::mutex mMutex;
+    std::set<fs::path> mPaths;
+};
+
+LiveTemporaries& liveTemporaries()
+{
+    static LiveTemporaries temporaries;
+    return temporaries;
 }
 
 } // namespace
@@ -71,6 +107,7 @@ StagedFile::StagedFile(const fs::path& path) : mPath(path)
         // first and copied in at commit().
         mCopyInto = true;
         mTemporary = temporaryIn(fs::temp_directory_path());
+        liveTemporaries().add(mTemporary);
         return;
     }
     // A link is written through, as a shell redirection would: the file it
@@ -78,10 +115,12 @@ StagedFile::StagedFile(const fs::path& path) : mPath(path)
     // beside it so that rename() stays within one file system and is atomic.
     mTarget = linkTarget(path);
     mTemporary = temporaryIn(mTarget.parent_path().empty() ? fs::path(".") : mTarget.parent_path());
+    liveTemporaries().add(mTemporary);
 }
 
 StagedFile::~StagedFile()
 {
+    liveTemporaries().remove(mTemporary);
     if (mCommitted) return;
     std::error_code ignored;
     fs::remove(mTemporary, ignored);
@@ -100,11 +139,16 @@ void StagedFile::commit()
         if (error) throw Error(mPath.string() + ": cannot write (" + error.message() + ")");
     }
     mCommitted = true;
+    liveTemporaries().remove(mTemporary);
 }
 
 void writeFileAtomically(const fs::path& path,
                          const std::function<void(const fs::path& temporaryPath)>& write)
 {
+    if (liveTemporaries().contains(path)) {
+        write(path); // staged by the caller, who commits it
+        return;
+    }
     StagedFile staged(path);
     write(staged.temporaryPath());
     staged.commit();

@@ -21,6 +21,7 @@ endfunction()
 
 vdbseg_add_test(test_ReadPointCloud test_ReadPointCloud.cpp)
 vdbseg_add_test(test_WritePointCloud test_WritePointCloud.cpp)
+vdbseg_add_test(test_AtomicFile test_AtomicFile.cpp)
 vdbseg_add_test(test_CommandInfo test_CommandInfo.cpp)
 target_link_libraries(test_CommandInfo PRIVATE nlohmann_json::nlohmann_json)
 vdbseg_add_test(test_BoundaryCut test_BoundaryCut.cpp)

@@ -62,7 +62,10 @@ private:
 ///        temporary path and writes the whole file there, by any means (an
 ///        ofstream, openvdb::io::File, libpng...); the file is committed once
 ///        @a write returned normally. If it throws, the temporary is removed,
-///        @a path is left as it was, and the exception propagates.
+///        @a path is left as it was, and the exception propagates. When
+///        @a path is itself the temporaryPath() of a live StagedFile (a
+///        caller staging several outputs), @a write gets @a path, and that
+///        StagedFile's owner commits it.
 /// @throw Error as StagedFile
 void writeFileAtomically(const std::filesystem::path& path,
                          const std::function<void(const std::filesystem::path& temporaryPath)>& write);
