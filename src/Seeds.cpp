@@ -3,6 +3,7 @@
 #include <vdbseg/Error.h>
 
 #include "GraphSearch.h"
+#include "io/ReaderSupport.h"
 
 #include <algorithm>
 #include <charconv>
@@ -205,8 +206,7 @@ std::vector<SeedRequest> readSeedsFile(const std::filesystem::path& path)
         const std::string where = name + ":" + std::to_string(number);
         if (!line.empty() && line.back() == '\r') line.pop_back();
         if (line.find('\r') != std::string::npos) {
-            throw InputError(where + ": lines end in a lone carriage return (\\r, classic Mac OS); "
-                                     "convert them to \\n");
+            throw InputError(where + ": " + std::string(io::kLoneCarriageReturns));
         }
         const std::vector<std::string_view> fields = tokens(std::string_view(line).substr(0, line.find('#')));
         if (fields.empty()) continue;

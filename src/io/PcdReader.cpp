@@ -263,13 +263,7 @@ void readAscii(const ReadContext& context, const PcdHeader& header, PointColumns
             }
         }
     }
-    while (lines.next(line)) {
-        if (!FieldReader(line, false).next().empty()) {
-            context.fail("count mismatch: line " + std::to_string(lines.lineNumber()) +
-                         ": data continues after the " + std::to_string(count) +
-                         " points the header declares");
-        }
-    }
+    refuseDataAfterRows(context, lines, count, "points");
 }
 
 } // namespace

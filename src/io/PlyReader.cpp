@@ -330,15 +330,7 @@ public:
                 lineError(row, "has more values than the header's properties (count mismatch)");
             }
         }
-        if (isLast) {
-            while (mLines.next(line)) {
-                if (!FieldReader(line, false).next().empty()) {
-                    mContext.fail("count mismatch: line " + std::to_string(mLines.lineNumber()) +
-                                  ": data continues after the " + std::to_string(vertex.count) +
-                                  " vertices the header declares");
-                }
-            }
-        }
+        if (isLast) refuseDataAfterRows(mContext, mLines, vertex.count, "vertices");
         return columns.finish(count);
     }
 

@@ -63,6 +63,19 @@ bool isIntegerType(ScalarType type)
 
 // ---------------------------------------------------------------------------
 
+void refuseDataAfterRows(const ReadContext& context, LineReader& lines, std::uint64_t count,
+                         const char* rows)
+{
+    std::string_view line;
+    while (lines.next(line)) {
+        if (!FieldReader(line, false).next().empty()) {
+            context.fail("count mismatch: line " + std::to_string(lines.lineNumber()) +
+                         ": data continues after the " + std::to_string(count) + " " + rows +
+                         " the header declares");
+        }
+    }
+}
+
 std::size_t countNewlines(std::string_view text)
 {
     std::size_t count = 0;

@@ -236,6 +236,17 @@ inline bool nextContentLine(LineReader& lines, std::string_view& content, bool c
     return false;
 }
 
+/// @brief Fails with a count mismatch at the first line left in @a lines
+///        that holds a field: the text declared @a count @a rows ("points",
+///        "vertices") and they have all been read.
+void refuseDataAfterRows(const ReadContext& context, LineReader& lines, std::uint64_t count,
+                         const char* rows);
+
+/// @brief Why a text file whose lines end in a lone '\r' is refused (its
+///        lines split at '\n' would run together).
+inline constexpr std::string_view kLoneCarriageReturns =
+    "lines end in a lone carriage return (\\r, classic Mac OS); convert them to \\n";
+
 /// @brief Shortens @a token for a message ("'1.2.3'" or "'abcdefgh...'").
 std::string quoteToken(std::string_view token);
 

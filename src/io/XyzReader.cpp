@@ -69,8 +69,7 @@ PointCloud readXyz(const ReadContext& context)
     // every value a column.
     std::string_view firstLine;
     if (LineReader(context.bytes).next(firstLine) && firstLine.find('\r') != std::string_view::npos) {
-        context.fail("line 1: lines end in a lone carriage return (\\r, classic Mac OS); convert "
-                     "them to \\n");
+        context.fail("line 1: " + std::string(kLoneCarriageReturns));
     }
     LineReader dataStart = lines;
     std::string_view content;
