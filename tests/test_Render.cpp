@@ -528,6 +528,19 @@ TEST_F(RenderCommand, ReportsBadPropertiesAndOptions)
     EXPECT_EQ(badSize.exitCode, 2);
     EXPECT_FALSE(std::filesystem::exists(output));
 
+    // The colour map's options are checked whatever --color draws: the
+    // default here colours by label, which needs neither.
+    for (const std::vector<std::string>& bad :
+         {std::vector<std::string>{"--range", "1,0"}, {"--range", "x"}, {"--percentiles", "50,20"},
+          {"--percentiles", "0,101"}, {"--percentiles", "nan,50"}}) {
+        std::vector<std::string> args = {"render", mInput.string(), "-o", output.string()};
+        args.insert(args.end(), bad.begin(), bad.end());
+        const auto run = vdbseg::test::runCli(args);
+        EXPECT_EQ(run.exitCode, 2) << bad[0] << ' ' << bad[1] << ": " << run.err;
+        EXPECT_NE(run.err.find(bad[0]), std::string::npos) << run.err;
+        EXPECT_FALSE(std::filesystem::exists(output)) << bad[0] << ' ' << bad[1];
+    }
+
     const std::string before = vdbseg::test::readFileBytes(mInput);
     const auto overInput = vdbseg::test::runCli({"render", mInput.string(), "-o", mInput.string()});
     EXPECT_EQ(overInput.exitCode, 2);

@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <optional>
 #include <sstream>
 
 namespace vdbseg::cli {
@@ -76,25 +77,45 @@ const std::vector<float>* curvatureProperty(const PointCloud& cloud)
     return nullptr;
 }
 
-std::vector<Rgb> scalarColors(const std::vector<float>& values,
-                              const RenderCommandOptions& options)
+/// The ends of the colour map a float property is drawn with: fixed values
+/// (--range) or percentiles of the values (--percentiles).
+struct ColorMapEnds
 {
-    ScalarRange range;
+    std::optional<ScalarRange> fixed;
+    float lowPercentile = 0.f, highPercentile = 100.f;
+};
+
+/// Both options checked whatever --color draws, so that a bad one is an
+/// error even when the colours turn out to need neither.
+ColorMapEnds colorMapEnds(const RenderCommandOptions& options)
+{
+    ColorMapEnds ends;
     if (!options.range.empty()) {
         const auto [low, high] = parsePair(options.range, ',', "--range");
         if (!(low < high)) throw ParameterError("--range '" + options.range + "': need LOW < HIGH");
-        range = {low, high};
-    } else {
-        const auto [low, high] = parsePair(options.percentiles, ',', "--percentiles");
-        range = percentileRange(values, low, high);
+        ends.fixed = ScalarRange{low, high};
     }
-    return colorsFromScalars(values, range);
+    const auto [low, high] = parsePair(options.percentiles, ',', "--percentiles");
+    try {
+        percentileRange({}, low, high); // checks the percentiles
+    } catch (const ParameterError&) {
+        throw ParameterError("--percentiles '" + options.percentiles + "': need 0 <= LOW < HIGH <= 100");
+    }
+    ends.lowPercentile = low;
+    ends.highPercentile = high;
+    return ends;
+}
+
+std::vector<Rgb> scalarColors(const std::vector<float>& values, const ColorMapEnds& ends)
+{
+    return colorsFromScalars(values, ends.fixed ? *ends.fixed
+                                                : percentileRange(values, ends.lowPercentile, ends.highPercentile));
 }
 
 /// The colour of every point, as --color asks; @a description says what
 /// was chosen.
 std::vector<Rgb> pointColors(const PointCloud& cloud, const RenderCommandOptions& options,
-                             std::string& description)
+                             const ColorMapEnds& ends, std::string& description)
 {
     const std::string& path = options.inputPath;
     std::string mode = options.color;
@@ -117,7 +138,7 @@ std::vector<Rgb> pointColors(const PointCloud& cloud, const RenderCommandOptions
                              joinNames(attributeNames(cloud.floatAttributes)) + ")");
         }
         description = "curvature";
-        return scalarColors(*curvature, options);
+        return scalarColors(*curvature, ends);
     }
     if (const auto labels = cloud.intAttributes.find(mode); labels != cloud.intAttributes.end()) {
         description = "segments of property '" + mode + "'";
@@ -125,7 +146,7 @@ std::vector<Rgb> pointColors(const PointCloud& cloud, const RenderCommandOptions
     }
     if (const auto values = cloud.floatAttributes.find(mode); values != cloud.floatAttributes.end()) {
         description = "values of property '" + mode + "'";
-        return scalarColors(values->second, options);
+        return scalarColors(values->second, ends);
     }
     throw InputError(path + ": no property '" + mode + "' to colour by (integer properties: " +
                      joinNames(attributeNames(cloud.intAttributes)) + "; float properties: " +
@@ -160,11 +181,12 @@ void runRender(const RenderCommandOptions& options)
     // Options first, so that a bad one fails before a long read.
     checkDistinctPaths({{"input", options.inputPath}}, {{"-o", options.outputPath}});
     const RenderOptions render = renderOptions(options);
+    const ColorMapEnds ends = colorMapEnds(options);
 
     const PointCloud cloud = readPointCloud(options.inputPath, {}, nullptr, &interrupter);
     validatePointCloud(cloud, options.inputPath);
     std::string description;
-    const std::vector<Rgb> colors = pointColors(cloud, options, description);
+    const std::vector<Rgb> colors = pointColors(cloud, options, ends, description);
     if (!options.run.quiet) {
         std::fprintf(stderr, "render: %zu points, colour by %s, normals %s\n", cloud.size(),
                      description.c_str(), cloud.hasNormals() ? "from the file" : "from depth");
