@@ -87,10 +87,10 @@ SeedRequest parsePosition(const std::vector<std::string_view>& coordinates, cons
     for (int axis = 0; axis < 3; ++axis) {
         const std::string token(coordinates[static_cast<std::size_t>(axis)]);
         const std::optional<double> value = parseNumber(token);
-        if (!value) throw ErrorT(where + ": '" + token + "' is not a number");
+        if (!value) throw ErrorT(where + ": " + io::quoteToken(token) + " is not a number");
         // Finite as a float too: the cloud is single precision.
         if (!std::isfinite(*value) || std::abs(*value) > std::numeric_limits<float>::max()) {
-            throw ErrorT(where + ": coordinate '" + token + "' is not finite");
+            throw ErrorT(where + ": coordinate " + io::quoteToken(token) + " is not finite");
         }
         request.position[axis] = static_cast<float>(*value);
     }
@@ -159,8 +159,8 @@ std::vector<SeedRequest> parseSeedIndices(const std::string& text, const std::st
         if (value.empty()) throw ParameterError(option + ": " + item + " is empty");
         const std::optional<std::uint64_t> index = parseIndex(value);
         if (!index) {
-            throw ParameterError(option + ": " + item + " ('" + std::string(value) +
-                                 "') is not a point index (a non-negative integer)");
+            throw ParameterError(option + ": " + item + " (" + io::quoteToken(value) +
+                                 ") is not a point index (a non-negative integer)");
         }
         requests.push_back(indexRequest(*index, option + " " + item));
     }
@@ -177,7 +177,7 @@ std::vector<SeedRequest> parseSeedPositions(const std::string& text, const std::
         const std::vector<std::string_view> coordinates = tokens(items[i]);
         if (coordinates.empty()) throw ParameterError(where + " is empty");
         if (coordinates.size() != 3) {
-            throw ParameterError(where + " ('" + std::string(trim(items[i])) + "') needs 3 coordinates, got " +
+            throw ParameterError(where + " (" + io::quoteToken(trim(items[i])) + ") needs 3 coordinates, got " +
                                  std::to_string(coordinates.size()));
         }
         requests.push_back(parsePosition<ParameterError>(coordinates, where, where));
@@ -213,8 +213,8 @@ std::vector<SeedRequest> readSeedsFile(const std::filesystem::path& path)
         if (fields.size() == 1) {
             const std::optional<std::uint64_t> index = parseIndex(fields[0]);
             if (!index) {
-                throw InputError(where + ": '" + std::string(fields[0]) +
-                                 "' is not a point index (a non-negative integer)");
+                throw InputError(where + ": " + io::quoteToken(fields[0]) +
+                                 " is not a point index (a non-negative integer)");
             }
             requests.push_back(indexRequest(*index, where));
         } else if (fields.size() == 3) {
@@ -235,8 +235,8 @@ AutoSeeds parseAutoSeeds(const std::string& text, const std::string& option)
     if (value == "auto") return {true, 0};
     const std::optional<std::uint64_t> count = parseIndex(value);
     if (!count || *count == 0 || *count > std::numeric_limits<std::uint32_t>::max()) {
-        throw ParameterError(option + ": expected a positive seed count or 'auto', got '" +
-                             std::string(value) + "'");
+        throw ParameterError(option + ": expected a positive seed count or 'auto', got " +
+                             io::quoteToken(value));
     }
     return {true, static_cast<std::size_t>(*count)};
 }

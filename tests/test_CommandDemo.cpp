@@ -142,6 +142,16 @@ TEST(CommandDemo, FailureOrInterruptLeavesNoFileOfItsOwn)
     EXPECT_EQ(run.exitCode, 1) << run.err;
     EXPECT_NE(run.err.find("is a file, not a folder"), std::string::npos) << run.err;
 
+    // A link that names nothing is said so and left in place.
+    const fs::path dangling = dir.file("dangling");
+    fs::create_symlink(dir.file("nowhere"), dangling);
+    run = demo(dangling, {});
+    EXPECT_EQ(run.exitCode, 1) << run.err;
+    EXPECT_NE(run.err.find("a link to " + dir.file("nowhere").string() + ", which does not exist"),
+              std::string::npos) << run.err;
+    EXPECT_TRUE(fs::is_symlink(fs::symlink_status(dangling)));
+    EXPECT_FALSE(fs::exists(dir.file("nowhere")));
+
     // Interrupted in the first segmentation, when shape.ply is written.
     const fs::path interrupted = dir.file("interrupted");
     test::CliProcess process({"demo", "--points", "50000", "--output-dir", interrupted.string()});

@@ -890,6 +890,18 @@ TEST(CommandSegment, UnwritableOutputLeavesNoOtherFile)
         {{"--seeds", "0", "--fronts-mesh", (dir.file("a_file") / "fronts").string()}, 1, "fronts"},
         {{"--seeds", "0", "--fronts-mesh", dir.file("a_file").string()}, 1, "a_file"},
     });
+    // A link that names nothing, as the meshes' folder or above it: said so,
+    // and the link stays (an undo of the folders made took it away before).
+    fs::create_symlink(dir.file("nowhere"), dir.file("dangling"));
+    for (const fs::path& meshes : {dir.file("dangling"), dir.file("dangling") / "sub"}) {
+        const auto run = runCli({"segment", cube.path.string(), "-o", dir.file("out.ply").string(),
+                                 "--seeds", "0", "-q", "--fronts-mesh", meshes.string()});
+        EXPECT_EQ(run.exitCode, 1) << run.err;
+        EXPECT_NE(run.err.find("dangling: a link to " + dir.file("nowhere").string() + ", which does not exist"),
+                  std::string::npos) << run.err;
+        EXPECT_TRUE(fs::is_symlink(fs::symlink_status(dir.file("dangling"))));
+        EXPECT_FALSE(fs::exists(dir.file("out.ply")));
+    }
     const test::TempDir out;
     auto run = runCli({"segment", cube.path.string(), "-o", (missing / "parts.ply").string(),
                        "--vdb", out.file("parts.vdb").string(), "--seeds", "0", "-q"});

@@ -201,16 +201,33 @@ void writeSegmentationReport(const std::filesystem::path& path, const std::files
 namespace {
 
 /// The outermost of @a path and its ancestors that does not exist, the first
-/// folder create_directories(@a path) makes; empty when @a path exists.
+/// folder create_directories(@a path) makes; empty when @a path exists. A
+/// link counts as existing, even one that names nothing: it is the user's,
+/// and an undo must not remove it.
 std::filesystem::path outermostMissing(const std::filesystem::path& path)
 {
     std::error_code error;
     std::filesystem::path outermost;
-    for (std::filesystem::path at = path; !at.empty() && !std::filesystem::exists(at, error);
+    for (std::filesystem::path at = path;
+         !at.empty() && !std::filesystem::exists(std::filesystem::symlink_status(at, error));
          at = at.parent_path()) {
         outermost = at;
     }
     return outermost;
+}
+
+/// A link that names nothing where a folder is to be made, or above it:
+/// create_directories() would say no more than "File exists".
+void refuseDanglingLinks(const std::filesystem::path& folder)
+{
+    for (std::filesystem::path at = folder; !at.empty(); at = at.parent_path()) {
+        std::error_code error;
+        if (std::filesystem::is_symlink(std::filesystem::symlink_status(at, error)) &&
+            !std::filesystem::exists(at, error)) {
+            throw Error(at.string() + ": a link to " + linkTarget(at).string() + ", which does not exist");
+        }
+        if (at == at.parent_path()) break; // the root
+    }
 }
 
 void checkWritableFolder(const std::filesystem::path& folder, const std::filesystem::path& output)
@@ -249,6 +266,7 @@ void checkWritableFile(const std::filesystem::path& path)
 
 std::filesystem::path createFolders(const std::filesystem::path& folder)
 {
+    refuseDanglingLinks(folder);
     const std::filesystem::path outermost = outermostMissing(folder);
     try {
         std::filesystem::create_directories(folder);
@@ -281,6 +299,7 @@ void checkSegmentationOutputs(const SegmentationOutputs& outputs)
     if (outputs.frontsMesh) {
         // Created when missing, with its missing parents, in the nearest
         // folder that exists.
+        refuseDanglingLinks(*outputs.frontsMesh);
         const std::filesystem::path missing = outermostMissing(*outputs.frontsMesh);
         const std::filesystem::path existing =
             missing.empty() ? *outputs.frontsMesh : missing.parent_path();
