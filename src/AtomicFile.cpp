@@ -69,8 +69,10 @@ private:
 
 LiveTemporaries& liveTemporaries()
 {
-    static LiveTemporaries temporaries;
-    return temporaries;
+    // Never destroyed: a StagedFile on a thread still running at exit may
+    // outlive the statics.
+    static auto* const temporaries = new LiveTemporaries;
+    return *temporaries;
 }
 
 } // namespace

@@ -93,14 +93,19 @@ Rgb sequentialColor(float t)
     return color::fromLinear(linearAt(chroma));
 }
 
-ScalarRange percentileRange(const std::vector<float>& values, float lowPercentile,
-                            float highPercentile)
+void checkPercentiles(float lowPercentile, float highPercentile)
 {
     if (!(lowPercentile >= 0.f && lowPercentile < highPercentile && highPercentile <= 100.f)) {
         throw ParameterError("percentile range " + std::to_string(lowPercentile) + ", " +
                              std::to_string(highPercentile) +
                              ": need 0 <= low < high <= 100");
     }
+}
+
+ScalarRange percentileRange(const std::vector<float>& values, float lowPercentile,
+                            float highPercentile)
+{
+    checkPercentiles(lowPercentile, highPercentile);
     std::vector<float> finite;
     finite.reserve(values.size());
     for (const float v : values) {

@@ -8,6 +8,8 @@
 
 #include <gtest/gtest.h>
 
+#include <sys/stat.h>
+
 #include <algorithm>
 #include <filesystem>
 #include <stdexcept>
@@ -82,10 +84,18 @@ TEST(WriteFileAtomically, WritesAStagedTemporaryInPlace)
     EXPECT_EQ(handed, staged.temporaryPath());
     EXPECT_FALSE(fs::exists(target));
 
-    // The library's writers go through it too.
+    // The library's writers go through it too: the file keeps its inode,
+    // which a second temporary renamed over it would have replaced.
+    const auto inode = [](const fs::path& path) {
+        struct stat status {};
+        return ::stat(path.c_str(), &status) == 0 ? status.st_ino : ino_t(0);
+    };
+    const ino_t before = inode(staged.temporaryPath());
+    ASSERT_NE(before, ino_t(0));
     vdbseg::PointCloud cloud;
     cloud.positions = {{0, 0, 0}, {1, 0, 0}};
     vdbseg::writePly(cloud, staged.temporaryPath());
+    EXPECT_EQ(inode(staged.temporaryPath()), before);
     EXPECT_EQ(namesIn(dir.path()), std::vector<std::string>{staged.temporaryPath().filename().string()});
     staged.commit();
     EXPECT_EQ(namesIn(dir.path()), std::vector<std::string>{"cloud.ply"});
@@ -98,6 +108,19 @@ TEST(WriteFileAtomically, WritesAStagedTemporaryInPlace)
     });
     EXPECT_NE(handed, former);
     EXPECT_EQ(readFileBytes(former), "x");
+
+    // So is the name of one dropped without a commit.
+    fs::path droppedName;
+    {
+        const StagedFile dropped(dir.file("other.txt"));
+        droppedName = dropped.temporaryPath();
+    }
+    vdbseg::writeFileAtomically(droppedName, [&](const fs::path& temporary) {
+        handed = temporary;
+        writeFileBytes(temporary, "y");
+    });
+    EXPECT_NE(handed, droppedName);
+    EXPECT_EQ(readFileBytes(droppedName), "y");
 }
 
 } // namespace

@@ -120,7 +120,7 @@ TEST(SeedParsing, FileErrorsNameTheFileAndLine)
     expectError<InputError>(read("1 2 y\n"), {name + ":1", "'y'", "not a number"});
     // A control character in a token would end what() early (a NUL) or
     // garble the terminal: it is shown as '?', and the message is whole.
-    expectError<InputError>(read(std::string("1\n20\0" "30\n", 7)), {name + ":2", "'20?30'", "not a point index"});
+    expectError<InputError>(read(std::string("1\n20\0" "30\n", 8)), {name + ":2", "'20?30'", "not a point index"});
     expectError<InputError>(read("1 2 \x1b[2J\n"), {name + ":1", "'?[2J'", "not a number"});
     expectError<InputError>(read("# nothing\n\n"), {name, "no seed in the file"});
     expectError<InputError>(read(""), {name, "no seed in the file"});

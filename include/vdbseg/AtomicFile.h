@@ -65,7 +65,8 @@ private:
 ///        @a path is left as it was, and the exception propagates. When
 ///        @a path is itself the temporaryPath() of a live StagedFile (a
 ///        caller staging several outputs), @a write gets @a path, and that
-///        StagedFile's owner commits it.
+///        StagedFile's owner commits it, or, should @a write throw, removes
+///        it.
 /// @throw Error as StagedFile
 void writeFileAtomically(const std::filesystem::path& path,
                          const std::function<void(const std::filesystem::path& temporaryPath)>& write);

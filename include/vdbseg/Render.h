@@ -75,6 +75,10 @@ struct ScalarRange
     float high = 1.f;
 };
 
+/// @brief Checks the percentiles percentileRange() takes.
+/// @throw ParameterError unless 0 <= @a lowPercentile < @a highPercentile <= 100
+void checkPercentiles(float lowPercentile, float highPercentile);
+
 /// @brief Robust range of @a values: their @a lowPercentile and
 ///        @a highPercentile percentiles (nearest rank), ignoring non-finite
 ///        values, so that a few outliers do not squash the colour map.

@@ -124,7 +124,7 @@ expect_goal_line(bunny
 
 # When the runs' reports give their span from reading to writing, the goal
 # is judged on its median, with the whole process's beside it: whole runs of
-# 0.52-0.60 s (median 0.53 s, over the target) with spans of 0.45-0.55 s
+# 0.51-0.60 s (median 0.53 s, over the target) with spans of 0.45-0.55 s
 # (median 0.47 s) meet it; spans of 0.49-0.53 s (median 0.51 s) do not.
 function(bunny_runs_with_spans file spans)
   set(runs "")
@@ -144,6 +144,19 @@ bunny_runs_with_spans("${WORK_DIR}/bunny_slow_spans.jsonl" "0.51;0.53;0.49;0.52;
 expect_goal_line(bunny_slow_spans
   "| bunny, 12 seeds: the `segment` command, read to write | <= 0.5 s | 0.510 s (median of 5 runs, 0.490-0.530 s); the whole process, with its start (loading OpenVDB), 0.530 s (median of 5 runs, 0.510-0.600 s), 10.0% unlabeled before the cut | - | **no** |"
   "showcase=${WORK_DIR}/showcase.jsonl" "bunny_runs=${WORK_DIR}/bunny_slow_spans.jsonl")
+# Runs of which only some give a span are all judged on the whole process
+# (median 0.535 s: not met).
+file(READ "${WORK_DIR}/bunny_spans.jsonl" spanned)
+file(WRITE "${WORK_DIR}/bunny_some_spans.jsonl" "${spanned}{\"name\":\"bunny\",\"seconds\":0.54,\"exit_code\":0}\n")
+expect_goal_line(bunny_some_spans
+  "| bunny, 12 seeds: the `segment` command, read to write | <= 0.5 s | whole process 0.535 s (median of 6 runs, 0.510-0.600 s), 10.0% unlabeled before the cut | - | **no** |"
+  "showcase=${WORK_DIR}/showcase.jsonl" "bunny_runs=${WORK_DIR}/bunny_some_spans.jsonl")
+# Without repeated runs, the showcase's one run, by its span when it has one.
+file(WRITE "${WORK_DIR}/showcase_span.jsonl"
+  "{\"name\":\"bunny\",\"seconds\":0.6,\"exit_code\":0,\"report\":{\"points\":1000,\"unlabeled_before_cut\":100,\"seconds\":{\"read_to_write\":0.45}}}\n")
+expect_goal_line(showcase_span
+  "| bunny, 12 seeds: the `segment` command, read to write | <= 0.5 s | 0.450 s; the whole process, with its start (loading OpenVDB), 0.600 s, 10.0% unlabeled before the cut | - | yes |"
+  "showcase=${WORK_DIR}/showcase_span.jsonl")
 
 # A block the generator does not know is an error, and the page is left as it was.
 file(WRITE "${WORK_DIR}/unknown.md" "<!-- bench:nonsense -->\n<!-- /bench:nonsense -->\n")

@@ -82,28 +82,26 @@ const std::vector<float>* curvatureProperty(const PointCloud& cloud)
 struct ColorMapEnds
 {
     std::optional<ScalarRange> fixed;
-    float lowPercentile = 0.f, highPercentile = 100.f;
+    float lowPercentile, highPercentile;
 };
 
 /// Both options checked whatever --color draws, so that a bad one is an
 /// error even when the colours turn out to need neither.
 ColorMapEnds colorMapEnds(const RenderCommandOptions& options)
 {
-    ColorMapEnds ends;
+    std::optional<ScalarRange> fixed;
     if (!options.range.empty()) {
         const auto [low, high] = parsePair(options.range, ',', "--range");
         if (!(low < high)) throw ParameterError("--range '" + options.range + "': need LOW < HIGH");
-        ends.fixed = ScalarRange{low, high};
+        fixed = ScalarRange{low, high};
     }
     const auto [low, high] = parsePair(options.percentiles, ',', "--percentiles");
     try {
-        percentileRange({}, low, high); // checks the percentiles
+        checkPercentiles(low, high);
     } catch (const ParameterError&) {
         throw ParameterError("--percentiles '" + options.percentiles + "': need 0 <= LOW < HIGH <= 100");
     }
-    ends.lowPercentile = low;
-    ends.highPercentile = high;
-    return ends;
+    return {fixed, low, high};
 }
 
 std::vector<Rgb> scalarColors(const std::vector<float>& values, const ColorMapEnds& ends)

@@ -206,13 +206,14 @@ namespace {
 /// and an undo must not remove it.
 std::filesystem::path outermostMissing(const std::filesystem::path& path)
 {
-    std::error_code error;
+    // Only "not found" is missing: an entry that cannot be examined (no
+    // search permission) is not this run's to remove.
+    const auto missing = [](const std::filesystem::path& at) {
+        std::error_code error;
+        return std::filesystem::symlink_status(at, error).type() == std::filesystem::file_type::not_found;
+    };
     std::filesystem::path outermost;
-    for (std::filesystem::path at = path;
-         !at.empty() && !std::filesystem::exists(std::filesystem::symlink_status(at, error));
-         at = at.parent_path()) {
-        outermost = at;
-    }
+    for (std::filesystem::path at = path; !at.empty() && missing(at); at = at.parent_path()) outermost = at;
     return outermost;
 }
 
@@ -223,7 +224,7 @@ void refuseDanglingLinks(const std::filesystem::path& folder)
     for (std::filesystem::path at = folder; !at.empty(); at = at.parent_path()) {
         std::error_code error;
         if (std::filesystem::is_symlink(std::filesystem::symlink_status(at, error)) &&
-            !std::filesystem::exists(at, error)) {
+            std::filesystem::status(at, error).type() == std::filesystem::file_type::not_found) {
             throw Error(at.string() + ": a link to " + linkTarget(at).string() + ", which does not exist");
         }
         if (at == at.parent_path()) break; // the root
