@@ -4,16 +4,32 @@
 #include <vdbseg/Error.h>
 #include <vdbseg/FrontSurfaces.h>
 
-#include <openvdb/io/File.h>
+#include <openvdb/io/Archive.h>
 #include <openvdb/points/PointConversion.h>
 #include <openvdb/points/PointDataGrid.h>
 #include <openvdb/tools/PointIndexGrid.h>
 
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
+#include <fstream>
 
 namespace vdbseg {
 
 namespace {
+
+/// The archive openvdb::io::File writes (seekable: each grid's offset is
+/// recorded, so readers can jump to it), written into a stream the caller
+/// checks. io::File::write() never looks at its stream once it has written,
+/// so a full disk or a file size limit gave a truncated file and no error.
+class CheckedVdbArchive : public openvdb::io::Archive
+{
+public:
+    void write(std::ostream& out, const openvdb::GridPtrVec& grids, const openvdb::MetaMap& metadata) const
+    {
+        Archive::write(out, grids, /*seekable=*/true, metadata);
+    }
+};
 
 void describe(openvdb::GridBase& grid, float voxelSize,
               const std::map<std::string, std::string>& parameters)
@@ -89,13 +105,15 @@ void writeSegmentationVdb(const std::filesystem::path& path, const SegmentationR
         fileMetadata.insertMeta(name, openvdb::StringMetadata(value));
     }
     writeFileAtomically(path, [&](const std::filesystem::path& temporary) {
+        std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
+        if (!out) throw Error(path.string() + ": cannot write (" + std::strerror(errno) + ")");
         try {
-            openvdb::io::File file(temporary.string());
-            file.write(grids, fileMetadata);
-            file.close();
+            CheckedVdbArchive().write(out, grids, fileMetadata);
         } catch (const openvdb::Exception& e) {
             throw Error(path.string() + ": cannot write the VDB file (" + e.what() + ")");
         }
+        out.close();
+        if (!out) throw Error(path.string() + ": cannot write (" + std::strerror(errno) + ")");
     });
 }
 

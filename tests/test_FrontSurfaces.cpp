@@ -1,6 +1,7 @@
 // Front regions as level sets and meshes, and the .vdb export.
 #include "TestSupport.h"
 
+#include <vdbseg/Error.h>
 #include <vdbseg/FrontSurfaces.h>
 #include <vdbseg/Segmentation.h>
 #include <vdbseg/Shapes.h>
@@ -13,9 +14,12 @@
 #include <openvdb/points/PointDataGrid.h>
 
 #include <cmath>
+#include <csignal>
 #include <cstdlib>
 #include <map>
 #include <set>
+
+#include <sys/resource.h>
 
 namespace {
 
@@ -99,6 +103,61 @@ TEST(FrontSurfaces, ObjFileHoldsTheMesh)
     }
     EXPECT_EQ(vertices, mesh.vertices.size());
     EXPECT_EQ(faces, mesh.triangles.size());
+}
+
+// A VDB that cannot be written whole is an error, and the file it would
+// replace stays: OpenVDB's own writer does not check its stream, so a
+// file size limit (as a full disk) gave a truncated file and success.
+TEST(VdbExport, AWriteThatCannotCompleteFailsAndLeavesTheTarget)
+{
+    openvdb::initialize();
+    ShapeOptions shapeOptions;
+    shapeOptions.pointCount = 3000;
+    const PointCloud cube = generateShape("cube", shapeOptions);
+    SeedSpec seeds;
+    seeds.explicitSeeds = seedsFromLabels(cube.positions, cube.intAttributes.at("label"));
+    const SegmentationResult result = segmentPointCloud(cube, seeds, {});
+    const test::TempDir dir;
+    const auto path = dir.file("cube.vdb");
+    test::writeFileBytes(path, "an earlier run's");
+
+    // Files of this process may not grow past 64 KiB meanwhile; SIGXFSZ
+    // ignored, a write past it fails with EFBIG instead of killing us.
+    struct FileSizeLimit
+    {
+        rlimit before{};
+        void (*handler)(int) = nullptr;
+        explicit FileSizeLimit(rlim_t bytes)
+        {
+            getrlimit(RLIMIT_FSIZE, &before);
+            rlimit limited = before;
+            limited.rlim_cur = bytes;
+            setrlimit(RLIMIT_FSIZE, &limited);
+            handler = std::signal(SIGXFSZ, SIG_IGN);
+        }
+        ~FileSizeLimit()
+        {
+            setrlimit(RLIMIT_FSIZE, &before);
+            std::signal(SIGXFSZ, handler);
+        }
+    };
+    {
+        const FileSizeLimit limit(64 * 1024);
+        try {
+            writeSegmentationVdb(path, result, cube.positions, {});
+            ADD_FAILURE() << "a VDB cut at 64 KiB was written without an error";
+        } catch (const Error& error) {
+            EXPECT_NE(std::string(error.what()).find("cube.vdb"), std::string::npos) << error.what();
+        }
+    }
+    EXPECT_EQ(test::readFileBytes(path), "an earlier run's");
+    std::size_t entries = 0;
+    for ([[maybe_unused]] const auto& entry : std::filesystem::directory_iterator(dir.path())) ++entries;
+    EXPECT_EQ(entries, 1u) << "a temporary was left behind";
+
+    // Without the limit the same write succeeds and is larger than it.
+    writeSegmentationVdb(path, result, cube.positions, {});
+    EXPECT_GT(std::filesystem::file_size(path), 64u * 1024u);
 }
 
 TEST(VdbExport, FileHoldsEveryNamedGridAndThePoints)
