@@ -88,9 +88,12 @@ SeedRequest parsePosition(const std::vector<std::string_view>& coordinates, cons
         const std::string token(coordinates[static_cast<std::size_t>(axis)]);
         const std::optional<double> value = parseNumber(token);
         if (!value) throw ErrorT(where + ": " + io::quoteToken(token) + " is not a number");
-        // Finite as a float too: the cloud is single precision.
-        if (!std::isfinite(*value) || std::abs(*value) > std::numeric_limits<float>::max()) {
+        if (!std::isfinite(*value)) {
             throw ErrorT(where + ": coordinate " + io::quoteToken(token) + " is not finite");
+        }
+        if (std::abs(*value) > std::numeric_limits<float>::max()) {
+            throw ErrorT(where + ": coordinate " + io::quoteToken(token) +
+                         " is beyond single precision, as the cloud's coordinates are");
         }
         request.position[axis] = static_cast<float>(*value);
     }

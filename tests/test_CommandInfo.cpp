@@ -140,6 +140,19 @@ TEST(CommandInfo, AFullStandardOutputIsAnError)
     EXPECT_NE(err.find("cannot write to the standard output (No space left on device)"), std::string::npos) << err;
 }
 
+// An error message quotes names as given, but a control character in one
+// (here the escape that clears a terminal) is printed as '?'.
+TEST(CommandInfo, ControlCharactersInAMessageArePrintedAsQuestionMarks)
+{
+    const TempDir dir;
+    const auto path = dir.file("odd\x1b[2Jname.ply");
+    vdbseg::test::writeFileBytes(path, "not a ply");
+    const auto result = runCli({"info", path.string(), "-q"});
+    EXPECT_EQ(result.exitCode, 1) << result.err;
+    EXPECT_NE(result.err.find("odd?[2Jname.ply"), std::string::npos) << result.err;
+    EXPECT_EQ(result.err.find('\x1b'), std::string::npos) << result.err;
+}
+
 TEST(CommandInfo, BadUsageExitsTwo)
 {
     const TempDir dir;

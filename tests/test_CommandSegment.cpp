@@ -687,6 +687,16 @@ TEST(CommandSegment, FrontMeshesSurroundTheirSeeds)
         }
         EXPECT_LT(nearest, 3.f * voxelSize) << k;
     }
+
+    // A second run with fewer fronts into the same folder leaves the
+    // meshes of its own fronts only; files not named as ours stay.
+    test::writeFileBytes(meshes / "notes.txt", "mine");
+    test::writeFileBytes(meshes / "front_007.obj", "mine too");
+    const auto again = runCli({"segment", cube.path.string(), "-o", output.string(), "-q", "--seeds",
+                               std::to_string(seeds[0]) + "," + std::to_string(seeds[1]), "--fronts-mesh",
+                               meshes.string()});
+    ASSERT_EQ(again.exitCode, 0) << again.err;
+    EXPECT_EQ(entriesIn(meshes), (std::set<std::string>{"front_0.obj", "front_1.obj", "notes.txt", "front_007.obj"}));
 }
 
 /// A run expected to fail: its arguments, exit code and a piece of its message.
@@ -1051,6 +1061,59 @@ TEST(CommandSegment, OutputsGoThroughLinksAndIntoFifosAndDevices)
     EXPECT_TRUE(fs::is_symlink(dir.file("link.ply")));
     EXPECT_EQ(test::readFileBytes(dir.file("target.ply")), expected);
     EXPECT_FALSE(fs::exists(dir.file("new.ply")));
+}
+
+// A stop signal ignored when the tool starts stays ignored (nohup; the
+// shell's background jobs ignore SIGINT): the run goes on to its outputs.
+TEST(CommandSegment, ASignalIgnoredAtStartStaysIgnored)
+{
+    const test::TempDir dir;
+    const Shape cube = writeShape(dir, "cube", 20000);
+    const fs::path output = dir.file("parts.ply"), code = dir.file("exit_code"), err = dir.file("err");
+    // The signal comes once the run has begun its first stage (its
+    // handlers are in place by then), polled from its progress.
+    const std::string script = "trap '' HUP; '" + test::cliPath() + "' segment '" + cube.path.string() +
+                               "' --seeds 0 -o '" + output.string() + "' 2> '" + err.string() +
+                               "' & pid=$!; until grep -q 'spatial sort' '" + err.string() +
+                               "'; do sleep 0.01; done; kill -HUP $pid; wait $pid; echo $? > '" +
+                               code.string() + "'";
+    ASSERT_EQ(std::system(script.c_str()), 0); // /bin/sh -c
+    EXPECT_EQ(test::readFileBytes(code), "0\n");
+    EXPECT_TRUE(fs::exists(output));
+}
+
+// An output into a FIFO waits for its reader, as a shell redirection does;
+// a stop ends the wait: exit 130, no output, no temporary left.
+TEST(CommandSegment, AStopEndsTheWaitForAFifosReader)
+{
+    const test::TempDir dir;
+    const Shape cube = writeShape(dir, "cube", 2000);
+    const fs::path fifo = dir.file("report.json");
+    ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+    test::CliProcess process({"segment", cube.path.string(), "--seeds", "0", "-o",
+                              dir.file("parts.ply").string(), "--report", fifo.string()});
+    // "boundary cut: ... s" is the last stage before the outputs; the small
+    // PLY is written well within the second after it.
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+    while (process.errorOutputSoFar().find("boundary cut:") == std::string::npos &&
+           std::chrono::steady_clock::now() < deadline) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    ASSERT_NE(process.errorOutputSoFar().find("boundary cut:"), std::string::npos);
+    std::this_thread::sleep_for(std::chrono::seconds(1));
+    process.sendSignal(SIGINT);
+    const auto result = process.wait(30); // killed (137) if the stop went unheard
+    EXPECT_EQ(result.exitCode, 130) << result.err;
+    EXPECT_NE(result.err.find("interrupted"), std::string::npos) << result.err;
+    EXPECT_EQ(lineCount(result.err.substr(result.err.find("vdb_segment segment: interrupted"))), 1u) << result.err;
+    EXPECT_FALSE(fs::exists(dir.file("parts.ply")));
+    EXPECT_EQ(fs::status(fifo).type(), fs::file_type::fifo);
+    const std::string temporaries = ".vdbseg-" + std::to_string(process.pid()) + "-";
+    for (const fs::path& folder : {dir.path(), fs::temp_directory_path()}) {
+        for (const auto& entry : fs::directory_iterator(folder)) {
+            EXPECT_NE(entry.path().filename().string().rfind(temporaries, 0), 0u) << entry.path();
+        }
+    }
 }
 
 // The temporary's name does not grow with the target's: a name of 250

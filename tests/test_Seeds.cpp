@@ -82,7 +82,7 @@ TEST(SeedParsing, PositionErrorsNameTheOptionAndItem)
     expectError<ParameterError>(parse("1 2 x"), {"item 1", "'x'", "not a number"});
     expectError<ParameterError>(parse("1 2 3; nan 0 0"), {"item 2", "'nan'", "not finite"});
     expectError<ParameterError>(parse("inf 0 0"), {"'inf'", "not finite"});
-    expectError<ParameterError>(parse("1e39 0 0"), {"'1e39'", "not finite"}); // beyond float
+    expectError<ParameterError>(parse("1e39 0 0"), {"'1e39'", "beyond single precision"});
 }
 
 TEST(SeedParsing, File)

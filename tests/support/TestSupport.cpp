@@ -10,6 +10,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include <csignal>
 #include <fcntl.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -102,6 +103,10 @@ CliProcess::CliProcess(const std::vector<std::string>& args)
         if (out < 0 || err < 0) _exit(127);
         dup2(out, STDOUT_FILENO);
         dup2(err, STDERR_FILENO);
+        // As a user at a terminal runs it: the tool keeps a stop signal
+        // ignored at its start (nohup), and a test run in the background
+        // (a CI script's `&`) would otherwise hand it SIGINT ignored.
+        for (const int stop : {SIGINT, SIGTERM, SIGHUP}) std::signal(stop, SIG_DFL);
         execv(argv[0], argv.data());
         _exit(127);
     }

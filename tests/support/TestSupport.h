@@ -70,6 +70,8 @@ public:
     std::string errorOutputSoFar() const;
     /// @brief Sends @a signalNumber (e.g. SIGINT) to the child.
     void sendSignal(int signalNumber);
+    /// @brief The child's process id (it names the tool's temporaries).
+    int pid() const { return mPid; }
     /// @brief Waits for the child to end (at most @a timeoutSeconds, then
     ///        kills it: the exit code is then 128 + SIGKILL).
     ProcessResult wait(int timeoutSeconds = 600);

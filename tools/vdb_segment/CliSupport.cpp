@@ -191,9 +191,20 @@ std::shared_ptr<tbb::global_control> limitThreads(int threads)
 
 void installSignalHandlers()
 {
-    std::signal(SIGINT, onStopSignal);
-    std::signal(SIGTERM, onStopSignal);
-    std::signal(SIGHUP, onStopSignal); // the terminal closed
+    // SIGHUP: the terminal closed.
+    for (const int signal : {SIGINT, SIGTERM, SIGHUP}) {
+        struct sigaction action {};
+        // A signal ignored from the start stays ignored: nohup, and the
+        // shell's background jobs, which ignore SIGINT.
+        if (sigaction(signal, nullptr, &action) == 0 && action.sa_handler == SIG_IGN) continue;
+        action = {};
+        action.sa_handler = onStopSignal;
+        sigemptyset(&action.sa_mask);
+        // No SA_RESTART: a call that blocks on a pipe or a FIFO (an output
+        // no reader has opened yet) returns EINTR, so the stop is heard.
+        action.sa_flags = 0;
+        sigaction(signal, &action, nullptr);
+    }
 }
 
 bool stopRequested() { return gStopRequested.load(); }
@@ -233,9 +244,28 @@ bool ConsoleInterrupter::wasInterrupted(int percent)
     return stopRequested();
 }
 
+std::string printable(std::string text)
+{
+    for (char& c : text) {
+        if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) c = '?';
+    }
+    return text;
+}
+
 int runReportingErrors(const std::string& command, const std::function<void()>& body)
 {
     const std::string prefix = "vdb_segment " + command + ": error: ";
+    // Any message may quote a file or property name, which may hold escape
+    // sequences; and a failure a stop caused (a write into a pipe that
+    // returned EINTR) is an interruption.
+    const auto report = [&](const std::string& message, int exitCode) -> int {
+        if (stopRequested()) {
+            std::cerr << "vdb_segment " << command << ": interrupted (" << printable(message) << ")\n";
+            return kExitInterrupted;
+        }
+        std::cerr << prefix << printable(message) << '\n';
+        return exitCode;
+    };
     try {
         body();
         // What went to stdout (info's, eval's JSON) must have arrived: a full
@@ -257,18 +287,14 @@ int runReportingErrors(const std::string& command, const std::function<void()>& 
         std::cerr << "vdb_segment " << command << ": interrupted, no output written\n";
         return kExitInterrupted;
     } catch (const ParameterError& e) {
-        std::cerr << prefix << e.what() << '\n';
-        return kExitUsage;
+        return report(e.what(), kExitUsage);
     } catch (const std::filesystem::filesystem_error& e) {
         // what() reads "filesystem error: cannot create directories: ... [path]".
-        std::cerr << prefix << e.path1().string() << ": " << e.code().message() << '\n';
-        return kExitFailure;
+        return report(e.path1().string() + ": " + e.code().message(), kExitFailure);
     } catch (const std::bad_alloc&) {
-        std::cerr << prefix << "out of memory\n";
-        return kExitFailure;
+        return report("out of memory", kExitFailure);
     } catch (const std::exception& e) {
-        std::cerr << prefix << e.what() << '\n';
-        return kExitFailure;
+        return report(e.what(), kExitFailure);
     }
 }
 

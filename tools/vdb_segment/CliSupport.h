@@ -100,8 +100,14 @@ std::string commandLineFailureMessage(const CLI::App* tool, const CLI::Error& er
 std::shared_ptr<tbb::global_control> limitThreads(int threads);
 
 /// @brief Makes SIGINT, SIGTERM and SIGHUP request a clean stop: the running stage
-///        sees it through ConsoleInterrupter::wasInterrupted().
+///        sees it through ConsoleInterrupter::wasInterrupted(), and a call
+///        blocked on a pipe or FIFO returns EINTR. One ignored when the
+///        process started (nohup) stays ignored.
 void installSignalHandlers();
+
+/// @brief @a text with every control character (a NUL, the escape that
+///        starts a terminal sequence) as '?', for a message on a terminal.
+std::string printable(std::string text);
 
 /// @brief True once SIGINT, SIGTERM or SIGHUP arrived.
 bool stopRequested();
@@ -128,7 +134,8 @@ private:
 };
 
 /// @brief Runs @a body, turning exceptions into a one-line message on stderr
-///        ("vdb_segment <command>: error: ...") and an exit code.
+///        ("vdb_segment <command>: error: ...", printable()) and an exit
+///        code; a failure once a stop was requested is an interruption (130).
 int runReportingErrors(const std::string& command, const std::function<void()>& body);
 
 } // namespace vdbseg::cli

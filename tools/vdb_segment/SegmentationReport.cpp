@@ -7,6 +7,7 @@
 #include <vdbseg/WritePointCloud.h>
 
 #include <cerrno>
+#include <charconv>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
@@ -281,16 +282,21 @@ std::filesystem::path createFolders(const std::filesystem::path& folder)
 
 std::string frontMeshName(std::size_t front) { return "front_" + std::to_string(front) + ".obj"; }
 
-bool isFrontMeshName(const std::string& name)
+std::optional<std::size_t> frontMeshIndex(const std::string& name)
 {
     constexpr std::string_view prefix = "front_", suffix = ".obj";
     if (name.size() <= prefix.size() + suffix.size() || name.compare(0, prefix.size(), prefix) != 0 ||
         name.compare(name.size() - suffix.size(), suffix.size(), suffix) != 0) {
-        return false;
+        return std::nullopt;
     }
     const std::string digits = name.substr(prefix.size(), name.size() - prefix.size() - suffix.size());
-    return digits.find_first_not_of("0123456789") == std::string::npos;
+    std::size_t index = 0;
+    const auto [end, error] = std::from_chars(digits.data(), digits.data() + digits.size(), index);
+    if (error != std::errc() || end != digits.data() + digits.size()) return std::nullopt;
+    return index;
 }
+
+bool isFrontMeshName(const std::string& name) { return frontMeshIndex(name).has_value(); }
 
 void checkSegmentationOutputs(const SegmentationOutputs& outputs)
 {
@@ -309,6 +315,21 @@ void checkSegmentationOutputs(const SegmentationOutputs& outputs)
 }
 
 namespace {
+
+/// Removes the meshes an earlier run with more fronts left in @a folder
+/// (front_<k>.obj, k >= @a fronts), so that the folder shows this run's
+/// fronts only. Best effort: the outputs are in place already.
+void removeStaleFrontMeshes(const std::filesystem::path& folder, std::size_t fronts)
+{
+    std::error_code error;
+    for (const auto& entry : std::filesystem::directory_iterator(folder, error)) {
+        const std::optional<std::size_t> index = frontMeshIndex(entry.path().filename().string());
+        if (index && *index >= fronts && entry.path().filename() == frontMeshName(*index) &&
+            entry.is_regular_file(error)) {
+            std::filesystem::remove(entry.path(), error);
+        }
+    }
+}
 
 /// Removes the temporaries of @a staged not committed and the folder a run
 /// created for its front meshes.
@@ -398,6 +419,7 @@ void writeSegmentationOutputs(const SegmentationOutputs& outputs, const std::fil
             if (file->copiesIntoADevice()) file->commit();
         }
         for (const auto& file : staged) file->commit();
+        if (outputs.frontsMesh) removeStaleFrontMeshes(*outputs.frontsMesh, result.fronts.size());
     } catch (const InterruptedError&) {
         removeStaged(staged, createdFolder);
         throw;

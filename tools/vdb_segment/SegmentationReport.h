@@ -96,6 +96,10 @@ std::filesystem::path createFolders(const std::filesystem::path& folder);
 /// @brief File name of front @a front's mesh in the --fronts-mesh folder.
 std::string frontMeshName(std::size_t front);
 
+/// @brief The front whose mesh frontMeshName() names @a name; none for
+///        another name.
+std::optional<std::size_t> frontMeshIndex(const std::string& name);
+
 /// @brief Whether @a name is one frontMeshName() gives.
 bool isFrontMeshName(const std::string& name);
 
@@ -110,7 +114,8 @@ void checkSegmentationOutputs(const SegmentationOutputs& outputs);
 ///        blue` (labelColor()) and float `curvature` (the speed measure).
 ///        All or nothing: each is made under a temporary name and all are
 ///        put in place at the end (StagedFile), so a failure leaves every
-///        target as it was.
+///        target as it was. Then the meshes of fronts beyond this run's
+///        that an earlier run left in the --fronts-mesh folder are removed.
 /// @param input       names the input in the report
 /// @param warnings    the run's warnings, for the report (segmentationReport())
 /// @param inputClock  when given, the report's "seconds" also tell the
