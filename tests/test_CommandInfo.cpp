@@ -151,6 +151,16 @@ TEST(CommandInfo, ControlCharactersInAMessageArePrintedAsQuestionMarks)
     EXPECT_EQ(result.exitCode, 1) << result.err;
     EXPECT_NE(result.err.find("odd?[2Jname.ply"), std::string::npos) << result.err;
     EXPECT_EQ(result.err.find('\x1b'), std::string::npos) << result.err;
+
+    // So in the text summary, for a property named in the file's header.
+    const auto header = dir.file("header.ply");
+    vdbseg::test::writeFileBytes(header, "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\n"
+                                         "property float y\nproperty float z\nproperty int \x1b[31mred\n"
+                                         "end_header\n0 0 0 1\n");
+    const auto summary = runCli({"info", header.string(), "-q"});
+    EXPECT_EQ(summary.exitCode, 0) << summary.err;
+    EXPECT_NE(summary.out.find("?[31mred"), std::string::npos) << summary.out;
+    EXPECT_EQ(summary.out.find('\x1b'), std::string::npos) << summary.out;
 }
 
 TEST(CommandInfo, BadUsageExitsTwo)

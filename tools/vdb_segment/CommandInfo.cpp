@@ -107,7 +107,15 @@ void printText(const InfoOptions& options, const Summary& summary)
         out << name << type << property.role << '\n';
     }
     for (const std::string& note : summary.file.notes) out << "note          " << note << '\n';
-    std::cout << out.str();
+    // The file's own names (properties, comments) may hold escape
+    // sequences; --json escapes them as JSON does.
+    const std::string written = out.str();
+    std::string shown;
+    std::size_t start = 0;
+    for (std::size_t end; (end = written.find('\n', start)) != std::string::npos; start = end + 1) {
+        shown += printable(written.substr(start, end - start)) + '\n';
+    }
+    std::cout << shown;
 }
 
 void printJson(const InfoOptions& options, const Summary& summary)
