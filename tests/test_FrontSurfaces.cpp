@@ -105,18 +105,30 @@ TEST(FrontSurfaces, ObjFileHoldsTheMesh)
     EXPECT_EQ(faces, mesh.triangles.size());
 }
 
+/// The generated cube of @a points points.
+PointCloud generatedCube(std::size_t points)
+{
+    ShapeOptions shapeOptions;
+    shapeOptions.pointCount = points;
+    return generateShape("cube", shapeOptions);
+}
+
+/// One seed on each face of @a cube (its true parts).
+SeedSpec seedPerFace(const PointCloud& cube)
+{
+    SeedSpec seeds;
+    seeds.explicitSeeds = seedsFromLabels(cube.positions, cube.intAttributes.at("label"));
+    return seeds;
+}
+
 // A VDB that cannot be written whole is an error, and the file it would
 // replace stays: OpenVDB's own writer does not check its stream, so a
 // file size limit (as a full disk) gave a truncated file and success.
 TEST(VdbExport, AWriteThatCannotCompleteFailsAndLeavesTheTarget)
 {
     openvdb::initialize();
-    ShapeOptions shapeOptions;
-    shapeOptions.pointCount = 3000;
-    const PointCloud cube = generateShape("cube", shapeOptions);
-    SeedSpec seeds;
-    seeds.explicitSeeds = seedsFromLabels(cube.positions, cube.intAttributes.at("label"));
-    const SegmentationResult result = segmentPointCloud(cube, seeds, {});
+    const PointCloud cube = generatedCube(3000);
+    const SegmentationResult result = segmentPointCloud(cube, seedPerFace(cube), {});
     const test::TempDir dir;
     const auto path = dir.file("cube.vdb");
     test::writeFileBytes(path, "an earlier run's");
@@ -163,11 +175,8 @@ TEST(VdbExport, AWriteThatCannotCompleteFailsAndLeavesTheTarget)
 TEST(VdbExport, FileHoldsEveryNamedGridAndThePoints)
 {
     openvdb::initialize();
-    ShapeOptions shapeOptions;
-    shapeOptions.pointCount = 8000;
-    const PointCloud cube = generateShape("cube", shapeOptions);
-    SeedSpec seeds;
-    seeds.explicitSeeds = seedsFromLabels(cube.positions, cube.intAttributes.at("label"));
+    const PointCloud cube = generatedCube(8000);
+    const SeedSpec seeds = seedPerFace(cube);
     std::vector<FrontSnapshot> snapshots;
     EvolutionObserver observer;
     observer.interval = 20;
