@@ -152,6 +152,12 @@ TEST(CommandInfo, ControlCharactersInAMessageArePrintedAsQuestionMarks)
     EXPECT_NE(result.err.find("odd?[2Jname.ply"), std::string::npos) << result.err;
     EXPECT_EQ(result.err.find('\x1b'), std::string::npos) << result.err;
 
+    // So in a usage error of the command line.
+    const auto usage = runCli({"info", path.string(), "--bad\x1b[2J"});
+    EXPECT_EQ(usage.exitCode, 2) << usage.err;
+    EXPECT_NE(usage.err.find("--bad?[2J"), std::string::npos) << usage.err;
+    EXPECT_EQ(usage.err.find('\x1b'), std::string::npos) << usage.err;
+
     // So in the text summary, for a property named in the file's header.
     const auto header = dir.file("header.ply");
     vdbseg::test::writeFileBytes(header, "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\n"

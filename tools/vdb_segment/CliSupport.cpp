@@ -179,7 +179,7 @@ std::string commandLineFailureMessage(const CLI::App* tool, const CLI::Error& er
 {
     std::string command = tool->get_name();
     for (const CLI::App* subcommand : tool->get_subcommands()) command += " " + subcommand->get_name();
-    return command + ": error: " + error.what() + " (see " + command + " --help)\n";
+    return printable(command + ": error: " + error.what() + " (see " + command + " --help)") + "\n";
 }
 
 std::shared_ptr<tbb::global_control> limitThreads(int threads)

@@ -14,6 +14,9 @@
 int main(int argc, char** argv)
 {
     using namespace vdbseg::cli;
+    // First, so that a stop during the option checks and OpenVDB's set-up is
+    // heard too (the dynamic loader's time before main cannot be covered).
+    installSignalHandlers();
     configureHeap();
 
     CLI::App tool{"vdb_segment: level-set segmentation of point-sampled surfaces on sparse "
@@ -42,7 +45,6 @@ int main(int argc, char** argv)
     }
 
     openvdb::initialize();
-    installSignalHandlers();
     for (const Command& command : commands) {
         if (command.parser->parsed()) {
             return runReportingErrors(command.parser->get_name(), command.run);
