@@ -238,10 +238,10 @@ void checkRenderOptions(const RenderOptions& options, std::size_t n, std::size_t
                         std::size_t normalCount)
 {
     const auto fail = [](const std::string& message) { throw ParameterError(message); };
-    const auto outside = [](int size) { return size < 1 || size > 16384; };
+    const auto outside = [](int size) { return size < 1 || size > kMaxImageSide; };
     if (outside(options.width) || outside(options.height)) {
         fail("image size " + std::to_string(options.width) + "x" + std::to_string(options.height) +
-             ": width and height must be in 1..16384");
+             ": width and height must be in 1.." + std::to_string(kMaxImageSide));
     }
     if (options.supersampling < 1 || options.supersampling > 4) {
         fail("supersampling " + std::to_string(options.supersampling) + ": must be in 1..4");

@@ -207,6 +207,11 @@ std::vector<SeedRequest> readSeedsFile(const std::filesystem::path& path)
     std::string line;
     for (std::size_t number = 1; std::getline(file, line); ++number) {
         const std::string where = name + ":" + std::to_string(number);
+        // A byte-order mark, which some Windows editors put before UTF-8 text.
+        constexpr std::string_view kByteOrderMark = "\xEF\xBB\xBF";
+        if (number == 1 && line.compare(0, kByteOrderMark.size(), kByteOrderMark) == 0) {
+            line.erase(0, kByteOrderMark.size());
+        }
         if (!line.empty() && line.back() == '\r') line.pop_back();
         if (line.find('\r') != std::string::npos) {
             throw InputError(where + ": " + std::string(io::kLoneCarriageReturns));

@@ -527,6 +527,12 @@ TEST_F(RenderCommand, ReportsBadPropertiesAndOptions)
         {"render", mInput.string(), "-o", output.string(), "--size", "0x10"});
     EXPECT_EQ(badSize.exitCode, 2);
     EXPECT_FALSE(std::filesystem::exists(output));
+    // Beyond int: named as typed, not as the wrapped number a cast gives.
+    const auto hugeSize = vdbseg::test::runCli(
+        {"render", mInput.string(), "-o", output.string(), "--size", "99999999999999999999x1"});
+    EXPECT_EQ(hugeSize.exitCode, 2);
+    EXPECT_NE(hugeSize.err.find("--size '99999999999999999999x1'"), std::string::npos) << hugeSize.err;
+    EXPECT_FALSE(std::filesystem::exists(output));
 
     // The colour map's options are checked whatever --color draws: the
     // default here colours by label, which needs neither.

@@ -101,6 +101,12 @@ TEST(SeedParsing, File)
     EXPECT_EQ(seeds[1].origin, path.string() + ":4");
     EXPECT_EQ(seeds[2].index, 7u);
     EXPECT_EQ(seeds[3].position, Eigen::Vector3f(3.f, 4.f, 5.f));
+
+    // A UTF-8 byte-order mark before the first line is not part of it.
+    vdbseg::test::writeFileBytes(path, "\xEF\xBB\xBF" "12\n7\n");
+    const std::vector<SeedRequest> marked = vdbseg::readSeedsFile(path);
+    ASSERT_EQ(marked.size(), 2u);
+    EXPECT_EQ(marked[0].index, 12u);
 }
 
 TEST(SeedParsing, FileErrorsNameTheFileAndLine)

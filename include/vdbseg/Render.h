@@ -146,10 +146,13 @@ OrthographicCamera frameCamera(const std::vector<Eigen::Vector3f>& positions, in
 // ---------------------------------------------------------------------------
 // Rendering
 
+/// @brief Largest image width or height renderPointCloud() makes, pixels.
+inline constexpr int kMaxImageSide = 16384;
+
 /// @brief How to draw.
 struct RenderOptions
 {
-    int width = 1200;  ///< output size, pixels
+    int width = 1200;  ///< output size, pixels, 1 .. kMaxImageSide
     int height = 900;
     View view;
     Rgb background{255, 255, 255};

@@ -158,6 +158,11 @@ RenderOptions renderOptions(const RenderCommandOptions& options)
     if (width != std::floor(width) || height != std::floor(height)) {
         throw ParameterError("--size '" + options.size + "': expected whole pixels as WxH");
     }
+    // Checked here, before the conversion to int, which would wrap.
+    if (!(width >= 1.f && width <= kMaxImageSide && height >= 1.f && height <= kMaxImageSide)) {
+        throw ParameterError("--size '" + options.size + "': width and height must be in 1.." +
+                             std::to_string(kMaxImageSide));
+    }
     render.width = static_cast<int>(width);
     render.height = static_cast<int>(height);
     const auto [azimuth, elevation] = parsePair(options.view, ',', "--view");
