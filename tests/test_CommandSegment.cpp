@@ -1063,6 +1063,31 @@ TEST(CommandSegment, OutputsGoThroughLinksAndIntoFifosAndDevices)
     EXPECT_FALSE(fs::exists(dir.file("new.ply")));
 }
 
+// A writer's error keeps its kind through the staged outputs, so that the
+// exit code is the one the writer meant: an input property the PLY writer
+// cannot carry over is a usage error (2), as in `curvature`.
+TEST(CommandSegment, AWritersErrorKeepsItsExitCode)
+{
+    const test::TempDir dir;
+    const Shape cube = writeShape(dir, "cube", 2000);
+    PlyWriteOptions ascii;
+    ascii.encoding = PlyEncoding::Ascii;
+    writePly(cube.cloud, cube.path, ascii);
+    std::string text = test::readFileBytes(cube.path);
+    const std::string declared = "property int label";
+    ASSERT_NE(text.find(declared), std::string::npos);
+    text.replace(text.find(declared), declared.size(), "property int \x1b[1mlabel");
+    test::writeFileBytes(cube.path, text);
+    const auto run = runCli({"segment", cube.path.string(), "--seeds", "0", "-q", "-o", dir.file("out.ply").string()});
+    EXPECT_EQ(run.exitCode, 2) << run.err;
+    EXPECT_EQ(lineCount(run.err), 1u) << run.err;
+    EXPECT_NE(run.err.find("not a valid PLY property name"), std::string::npos) << run.err;
+    EXPECT_FALSE(fs::exists(dir.file("out.ply")));
+    for (const auto& entry : fs::directory_iterator(dir.path())) {
+        EXPECT_NE(entry.path().filename().string().rfind(".vdbseg-", 0), 0u) << entry.path();
+    }
+}
+
 // A stop signal ignored when the tool starts stays ignored (nohup; the
 // shell's background jobs ignore SIGINT): the run goes on to its outputs.
 TEST(CommandSegment, ASignalIgnoredAtStartStaysIgnored)

@@ -17,6 +17,7 @@
 #include <sstream>
 #include <string>
 #include <string_view>
+#include <type_traits>
 
 #include <unistd.h>
 
@@ -375,6 +376,12 @@ void writeSegmentationOutputs(const SegmentationOutputs& outputs, const std::fil
         return named;
     };
     std::optional<std::filesystem::path> createdFolder;
+    // The same kind of error again, since the kind sets the exit code.
+    const auto rethrowNamingTargets = [&](const auto& error) {
+        const std::string message = namingTargets(error.what());
+        removeStaged(staged, createdFolder);
+        throw std::decay_t<decltype(error)>(message);
+    };
     try {
         PointCloud labelled = cloud;
         labelled.normals = result.normals;
@@ -423,10 +430,12 @@ void writeSegmentationOutputs(const SegmentationOutputs& outputs, const std::fil
     } catch (const InterruptedError&) {
         removeStaged(staged, createdFolder);
         throw;
+    } catch (const ParameterError& error) {
+        rethrowNamingTargets(error);
+    } catch (const InputError& error) {
+        rethrowNamingTargets(error);
     } catch (const Error& error) {
-        const std::string message = namingTargets(error.what());
-        removeStaged(staged, createdFolder);
-        throw Error(message);
+        rethrowNamingTargets(error);
     } catch (...) {
         removeStaged(staged, createdFolder);
         throw;
