@@ -2,6 +2,7 @@
 
 #include <vdbseg/Error.h>
 
+#include <algorithm>
 #include <cstdio>
 
 namespace vdbseg {
@@ -62,12 +63,17 @@ void validatePointCloud(const PointCloud& cloud, const std::string& source)
 
 void validateCoordinateRange(const PointCloud& cloud, const std::string& source)
 {
-    for (std::size_t i = 0; i < cloud.size(); ++i) {
-        if (cloud.positions[i].cwiseAbs().maxCoeff() > kMaxCoordinate) {
+    // One pass over the points, for the bounds; the point to name is looked
+    // for only when they are too wide.
+    const BoundingBox bounds = computeBounds(cloud.positions);
+    if (std::max(bounds.min.cwiseAbs().maxCoeff(), bounds.max.cwiseAbs().maxCoeff()) > kMaxCoordinate) {
+        for (std::size_t i = 0; i < cloud.size(); ++i) {
+            const double magnitude = cloud.positions[i].cwiseAbs().maxCoeff();
+            if (magnitude <= kMaxCoordinate) continue;
             char message[160];
             std::snprintf(message, sizeof message,
-                          ": point %zu has a coordinate of magnitude %g, beyond %g", i,
-                          double(cloud.positions[i].cwiseAbs().maxCoeff()), kMaxCoordinate);
+                          ": point %zu has a coordinate of magnitude %g, beyond %g", i, magnitude,
+                          kMaxCoordinate);
             throw InputError(source + message +
                              ": squared distances would overflow single precision; rescale or "
                              "remove the outlier");
@@ -75,7 +81,6 @@ void validateCoordinateRange(const PointCloud& cloud, const std::string& source)
     }
     // In double: the float extent of a wide cloud could round, of a tiny one
     // underflow when squared.
-    const BoundingBox bounds = computeBounds(cloud.positions);
     const double diagonal = (bounds.max.cast<double>() - bounds.min.cast<double>()).norm();
     if (diagonal > 0.0 && diagonal < kMinExtent) {
         char message[160];
