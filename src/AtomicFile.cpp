@@ -4,12 +4,17 @@
 
 #include <atomic>
 #include <cerrno>
+#include <chrono>
 #include <cstring>
 #include <fstream>
 #include <mutex>
 #include <set>
 #include <string>
+#include <thread>
+#include <vector>
 
+#include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 namespace vdbseg {
@@ -27,16 +32,69 @@ fs::path temporaryIn(const fs::path& folder)
     return folder / (".vdbseg-" + std::to_string(::getpid()) + "-" + std::to_string(counter++) + ".tmp");
 }
 
+Error cannotWrite(const fs::path& named, int error)
+{
+    return Error(named.string() + ": cannot write (" + std::strerror(error) + ")");
+}
+
+/// Opens the device or pipe @a to for writing. A FIFO is opened without
+/// blocking and, while it has no reader, tried again every 20 ms with
+/// @a interrupter asked in between: a blocking open() ends on a stop signal
+/// only if the signal arrives during the call, so a stop requested just
+/// before it would be missed. Without an interrupter the open blocks (a
+/// signal during it still ends it, as EINTR).
+int openForCopy(const fs::path& to, const fs::path& named, Interrupter* interrupter)
+{
+    struct stat status {};
+    const bool fifo = ::stat(to.c_str(), &status) == 0 && S_ISFIFO(status.st_mode);
+    if (!fifo || !interrupter) {
+        const int descriptor = ::open(to.c_str(), O_WRONLY | O_TRUNC | O_CLOEXEC);
+        if (descriptor < 0) throw cannotWrite(named, errno);
+        return descriptor;
+    }
+    for (;;) {
+        checkInterrupt(interrupter);
+        const int descriptor = ::open(to.c_str(), O_WRONLY | O_NONBLOCK | O_CLOEXEC);
+        if (descriptor >= 0) {
+            const int flags = ::fcntl(descriptor, F_GETFL);
+            if (flags < 0 || ::fcntl(descriptor, F_SETFL, flags & ~O_NONBLOCK) < 0) {
+                const int error = errno;
+                ::close(descriptor);
+                throw cannotWrite(named, error);
+            }
+            return descriptor;
+        }
+        if (errno != ENXIO && errno != EINTR) throw cannotWrite(named, errno); // ENXIO: no reader yet
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+}
+
 /// Copies @a from to the device or pipe @a to, checking every write (a
-/// full device, a reader gone).
-void copyInto(const fs::path& from, const fs::path& to, const fs::path& named)
+/// full device, a reader gone); @a named is the output as the user gave it.
+void copyInto(const fs::path& from, const fs::path& to, const fs::path& named, Interrupter* interrupter)
 {
     std::ifstream in(from, std::ios::binary);
-    std::ofstream out(to, std::ios::binary);
-    if (!in || !out) throw Error(named.string() + ": cannot write (" + std::strerror(errno) + ")");
-    out << in.rdbuf();
-    out.flush();
-    if (!out) throw Error(named.string() + ": cannot write (" + std::strerror(errno) + ")");
+    if (!in) throw Error(from.string() + ": cannot read (" + std::strerror(errno) + ")");
+    const int descriptor = openForCopy(to, named, interrupter);
+    std::vector<char> buffer(1 << 16);
+    try {
+        while (in) {
+            in.read(buffer.data(), static_cast<std::streamsize>(buffer.size()));
+            const char* next = buffer.data();
+            auto left = static_cast<std::size_t>(in.gcount());
+            while (left > 0) {
+                const ssize_t written = ::write(descriptor, next, left);
+                if (written < 0) throw cannotWrite(named, errno);
+                next += written;
+                left -= static_cast<std::size_t>(written);
+            }
+        }
+        if (in.bad()) throw Error(from.string() + ": cannot read (" + std::strerror(errno) + ")");
+    } catch (...) {
+        ::close(descriptor);
+        throw;
+    }
+    if (::close(descriptor) != 0) throw cannotWrite(named, errno);
 }
 
 /// The temporaries of the StagedFiles alive in this process. Each is private
@@ -128,11 +186,11 @@ StagedFile::~StagedFile()
     fs::remove(mTemporary, ignored);
 }
 
-void StagedFile::commit()
+void StagedFile::commit(Interrupter* interrupter)
 {
     if (mCommitted) return;
     if (mCopyInto) {
-        copyInto(mTemporary, mPath, mPath);
+        copyInto(mTemporary, mPath, mPath, interrupter);
         std::error_code ignored;
         fs::remove(mTemporary, ignored);
     } else {

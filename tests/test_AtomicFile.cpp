@@ -11,9 +11,14 @@
 #include <sys/stat.h>
 
 #include <algorithm>
+#include <chrono>
 #include <filesystem>
+#include <fstream>
+#include <future>
+#include <iterator>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <vector>
 
 namespace {
@@ -121,6 +126,66 @@ TEST(WriteFileAtomically, WritesAStagedTemporaryInPlace)
     });
     EXPECT_NE(handed, droppedName);
     EXPECT_EQ(readFileBytes(droppedName), "y");
+}
+
+
+/// Asks to stop from the start, or never.
+class FixedInterrupter : public vdbseg::Interrupter
+{
+public:
+    explicit FixedInterrupter(bool stop) : mStop(stop) {}
+    bool wasInterrupted(int = -1) override { return mStop; }
+
+private:
+    bool mStop;
+};
+
+/// Opens @a fifo for reading (which lets a writer blocked in open() go on)
+/// and reads it to its end.
+std::string readFifo(const fs::path& fifo)
+{
+    std::ifstream in(fifo, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+TEST(StagedFile, AStopRequestedBeforeAFifoHasAReaderEndsTheWait)
+{
+    // A stop that comes just before the commit's open() of a FIFO is no
+    // signal during that call, so a blocking open() would wait for a reader
+    // for ever; the commit asks the interrupter while it waits.
+    const TempDir dir;
+    const fs::path fifo = dir.file("out.fifo");
+    ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+    StagedFile staged(fifo);
+    ASSERT_TRUE(staged.copiesIntoADevice());
+    writeFileBytes(staged.temporaryPath(), "never read");
+    FixedInterrupter stop(true);
+    auto commit = std::async(std::launch::async, [&] { staged.commit(&stop); });
+    const bool ended = commit.wait_for(std::chrono::seconds(10)) == std::future_status::ready;
+    if (!ended) readFifo(fifo); // unblocks the commit, so that the test can end
+    ASSERT_TRUE(ended) << "the commit still waited for a reader 10 s after the stop";
+    EXPECT_THROW(commit.get(), vdbseg::InterruptedError);
+}
+
+TEST(StagedFile, AFifoGetsTheWholeContentOnceItsReaderComes)
+{
+    // More than a pipe's buffer (64 KiB): the copy blocks on the reader, as
+    // it must once the FIFO is open (it was opened without blocking).
+    const TempDir dir;
+    const fs::path fifo = dir.file("out.fifo");
+    ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+    std::string content(1 << 20, '\0');
+    for (std::size_t i = 0; i < content.size(); ++i) content[i] = static_cast<char>('a' + i % 23);
+    StagedFile staged(fifo);
+    writeFileBytes(staged.temporaryPath(), content);
+    FixedInterrupter never(false);
+    auto commit = std::async(std::launch::async, [&] { staged.commit(&never); });
+    std::this_thread::sleep_for(std::chrono::milliseconds(100)); // the commit waits meanwhile
+    EXPECT_EQ(commit.wait_for(std::chrono::seconds(0)), std::future_status::timeout);
+    const std::string read = readFifo(fifo);
+    commit.get();
+    EXPECT_EQ(read.size(), content.size());
+    EXPECT_TRUE(read == content);
 }
 
 } // namespace

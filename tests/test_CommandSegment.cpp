@@ -22,6 +22,9 @@
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
+#include <fstream>
+#include <future>
+#include <iterator>
 #include <map>
 #include <set>
 #include <sstream>
@@ -1139,6 +1142,37 @@ TEST(CommandSegment, AStopEndsTheWaitForAFifosReader)
             EXPECT_NE(entry.path().filename().string().rfind(temporaries, 0), 0u) << entry.path();
         }
     }
+}
+
+// What went into a device cannot be taken back, so a stop while a second
+// FIFO waits for its reader says what the first one received.
+TEST(CommandSegment, AStopWhileASecondFifoWaitsNamesWhatTheFirstReceived)
+{
+    const test::TempDir dir;
+    const Shape cube = writeShape(dir, "cube", 2000);
+    const fs::path labels = dir.file("parts.ply"), report = dir.file("report.json");
+    ASSERT_EQ(::mkfifo(labels.c_str(), 0600), 0);
+    ASSERT_EQ(::mkfifo(report.c_str(), 0600), 0);
+    auto received = std::async(std::launch::async, [&] {
+        std::ifstream in(labels, std::ios::binary);
+        return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    });
+    test::CliProcess process({"segment", cube.path.string(), "--seeds", "0", "-o", labels.string(),
+                              "--report", report.string()});
+    if (received.wait_for(std::chrono::seconds(120)) != std::future_status::ready) {
+        ::close(::open(labels.c_str(), O_WRONLY | O_NONBLOCK)); // ends the reader, so the test can end
+        FAIL() << "the labels never reached their FIFO: " << process.wait(30).err;
+    }
+    EXPECT_EQ(received.get().rfind("ply\n", 0), 0u);
+    std::this_thread::sleep_for(std::chrono::milliseconds(500)); // the report's wait has begun
+    process.sendSignal(SIGINT);
+    const auto result = process.wait(30);
+    EXPECT_EQ(result.exitCode, 130) << result.err;
+    EXPECT_NE(result.err.find("interrupted (" + report.string() +
+                              ": stopped while waiting for a reader, after " + labels.string() +
+                              " had been written)"),
+              std::string::npos)
+        << result.err;
 }
 
 // The temporary's name does not grow with the target's: a name of 250

@@ -3,6 +3,8 @@
 ///        leaves a half-written file behind.
 #pragma once
 
+#include <vdbseg/Interrupter.h>
+
 #include <filesystem>
 #include <functional>
 
@@ -46,9 +48,15 @@ public:
     ///        be undone) rather than renaming.
     bool copiesIntoADevice() const { return mCopyInto; }
     /// @brief Renames (or copies) the content into place.
-    /// @throw Error when that fails; the temporary is then removed by the
-    ///        destructor
-    void commit();
+    /// @param interrupter  asked every 20 ms while a FIFO waits for its
+    ///                     reader, so that a stop ends the wait; may be null
+    ///                     (the open then blocks until a reader comes or a
+    ///                     signal interrupts it)
+    /// @throw InterruptedError when @a interrupter asks to stop before the
+    ///        FIFO had a reader (nothing was written into it)
+    /// @throw Error when the rename or the copy fails; the temporary is then
+    ///        removed by the destructor
+    void commit(Interrupter* interrupter = nullptr);
 
 private:
     std::filesystem::path mPath;      ///< as given

@@ -82,7 +82,7 @@ void runSegment(const SegmentArguments& args)
     {
         ScopedOperation operation(&interrupter, "write");
         writeSegmentationOutputs(args.outputs, args.input, cloud, result, args.segmentation,
-                                 args.geometry, warnings, snapshots, inputClock);
+                                 args.geometry, warnings, snapshots, inputClock, &interrupter);
     }
     if (!args.run.quiet) {
         printSegmentationSummary(result, cloud.size());

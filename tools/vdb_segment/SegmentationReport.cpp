@@ -350,7 +350,8 @@ void writeSegmentationOutputs(const SegmentationOutputs& outputs, const std::fil
                               const GeometryArguments& geometry,
                               const std::vector<std::string>& warnings,
                               const std::vector<FrontSnapshot>& snapshots,
-                              const std::optional<InputClock>& inputClock)
+                              const std::optional<InputClock>& inputClock,
+                              Interrupter* interrupter)
 {
     using Clock = std::chrono::steady_clock;
     const Clock::time_point writeStarted = Clock::now();
@@ -422,8 +423,19 @@ void writeSegmentationOutputs(const SegmentationOutputs& outputs, const std::fil
         }
         // Devices first: a full one fails the run before any file is
         // replaced, while a rename in the target's own folder hardly fails.
+        std::string devicesWritten;
         for (const auto& file : staged) {
-            if (file->copiesIntoADevice()) file->commit();
+            if (!file->copiesIntoADevice()) continue;
+            try {
+                file->commit(interrupter);
+            } catch (const InterruptedError&) {
+                // What went into a device cannot be taken back: say so
+                // rather than "no output written".
+                if (devicesWritten.empty()) throw;
+                throw Error(file->path().string() + ": stopped while waiting for a reader, after " +
+                            devicesWritten + " had been written");
+            }
+            devicesWritten += (devicesWritten.empty() ? "" : ", ") + file->path().string();
         }
         for (const auto& file : staged) file->commit();
         if (outputs.frontsMesh) removeStaleFrontMeshes(*outputs.frontsMesh, result.fronts.size());

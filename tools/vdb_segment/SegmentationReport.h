@@ -120,13 +120,17 @@ void checkSegmentationOutputs(const SegmentationOutputs& outputs);
 /// @param warnings    the run's warnings, for the report (segmentationReport())
 /// @param inputClock  when given, the report's "seconds" also tell the
 ///                    reading, the writing and the span from one to the other
+/// @param interrupter ends the wait of an output FIFO for its reader (a
+///                    stop does not cut the writing of the other outputs
+///                    short: they are written whole or not at all)
 void writeSegmentationOutputs(const SegmentationOutputs& outputs, const std::filesystem::path& input,
                               const PointCloud& cloud, const SegmentationResult& result,
                               const SegmentationArguments& segmentation,
                               const GeometryArguments& geometry,
                               const std::vector<std::string>& warnings,
                               const std::vector<FrontSnapshot>& snapshots = {},
-                              const std::optional<InputClock>& inputClock = std::nullopt);
+                              const std::optional<InputClock>& inputClock = std::nullopt,
+                              Interrupter* interrupter = nullptr);
 
 /// @brief A few lines on stderr: segments, unlabeled before/after the cut,
 ///        why fronts stopped, stage seconds.
