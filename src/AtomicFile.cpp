@@ -14,6 +14,9 @@
 #include <vector>
 
 #include <fcntl.h>
+#include <pthread.h>
+#include <signal.h>
+#include <time.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -53,7 +56,6 @@ int openForCopy(const fs::path& to, const fs::path& named, Interrupter* interrup
         return descriptor;
     }
     for (;;) {
-        checkInterrupt(interrupter);
         const int descriptor = ::open(to.c_str(), O_WRONLY | O_NONBLOCK | O_CLOEXEC);
         if (descriptor >= 0) {
             const int flags = ::fcntl(descriptor, F_GETFL);
@@ -65,9 +67,42 @@ int openForCopy(const fs::path& to, const fs::path& named, Interrupter* interrup
             return descriptor;
         }
         if (errno != ENXIO && errno != EINTR) throw cannotWrite(named, errno); // ENXIO: no reader yet
+        // Only now: a stop in the write stage does not cut short an output
+        // whose reader is there.
+        checkInterrupt(interrupter);
         std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
 }
+
+/// Holds SIGPIPE off this thread while a copy writes into a pipe, so that a
+/// reader that leaves makes write() fail with EPIPE (an error the caller
+/// reports, removing its temporaries) instead of killing the process; a
+/// SIGPIPE raised meanwhile is taken off before the mask is restored.
+class SigpipeHeldOff
+{
+public:
+    SigpipeHeldOff()
+    {
+        sigemptyset(&mSigpipe);
+        sigaddset(&mSigpipe, SIGPIPE);
+        pthread_sigmask(SIG_BLOCK, &mSigpipe, &mPrevious);
+    }
+    ~SigpipeHeldOff()
+    {
+        sigset_t pending;
+        if (!sigismember(&mPrevious, SIGPIPE) && sigpending(&pending) == 0 &&
+            sigismember(&pending, SIGPIPE)) {
+            const timespec now{0, 0};
+            sigtimedwait(&mSigpipe, nullptr, &now);
+        }
+        pthread_sigmask(SIG_SETMASK, &mPrevious, nullptr);
+    }
+    SigpipeHeldOff(const SigpipeHeldOff&) = delete;
+    SigpipeHeldOff& operator=(const SigpipeHeldOff&) = delete;
+
+private:
+    sigset_t mSigpipe, mPrevious;
+};
 
 /// Copies @a from to the device or pipe @a to, checking every write (a
 /// full device, a reader gone); @a named is the output as the user gave it.
@@ -75,8 +110,9 @@ void copyInto(const fs::path& from, const fs::path& to, const fs::path& named, I
 {
     std::ifstream in(from, std::ios::binary);
     if (!in) throw Error(from.string() + ": cannot read (" + std::strerror(errno) + ")");
-    const int descriptor = openForCopy(to, named, interrupter);
     std::vector<char> buffer(1 << 16);
+    const SigpipeHeldOff sigpipeHeldOff;
+    const int descriptor = openForCopy(to, named, interrupter);
     try {
         while (in) {
             in.read(buffer.data(), static_cast<std::streamsize>(buffer.size()));
@@ -84,6 +120,8 @@ void copyInto(const fs::path& from, const fs::path& to, const fs::path& named, I
             auto left = static_cast<std::size_t>(in.gcount());
             while (left > 0) {
                 const ssize_t written = ::write(descriptor, next, left);
+                // A stop signal does not cut an output short (all or nothing).
+                if (written < 0 && errno == EINTR) continue;
                 if (written < 0) throw cannotWrite(named, errno);
                 next += written;
                 left -= static_cast<std::size_t>(written);

@@ -8,7 +8,10 @@
 
 #include <gtest/gtest.h>
 
+#include <fcntl.h>
+#include <signal.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
@@ -182,10 +185,47 @@ TEST(StagedFile, AFifoGetsTheWholeContentOnceItsReaderComes)
     auto commit = std::async(std::launch::async, [&] { staged.commit(&never); });
     std::this_thread::sleep_for(std::chrono::milliseconds(100)); // the commit waits meanwhile
     EXPECT_EQ(commit.wait_for(std::chrono::seconds(0)), std::future_status::timeout);
-    const std::string read = readFifo(fifo);
+    auto reader = std::async(std::launch::async, [&] { return readFifo(fifo); });
+    commit.wait_for(std::chrono::seconds(30));
+    if (reader.wait_for(std::chrono::seconds(5)) != std::future_status::ready) {
+        // The commit never opened the FIFO: a writer that leaves at once
+        // ends the reader, so that the test can end.
+        ::close(::open(fifo.c_str(), O_WRONLY | O_NONBLOCK));
+    }
+    const std::string read = reader.get();
     commit.get();
     EXPECT_EQ(read.size(), content.size());
     EXPECT_TRUE(read == content);
+}
+
+TEST(StagedFile, AReaderThatLeavesIsAnErrorNotTheEndOfTheProcess)
+{
+    // Without SIGPIPE held off, the write after the reader left would kill
+    // the process (and this test with it) before any error could be
+    // reported and the temporaries removed.
+    const TempDir dir;
+    const fs::path fifo = dir.file("out.fifo");
+    ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+    StagedFile staged(fifo);
+    writeFileBytes(staged.temporaryPath(), std::string(1 << 20, 'x'));
+    auto reader = std::async(std::launch::async, [&] {
+        const int descriptor = ::open(fifo.c_str(), O_RDONLY);
+        char first[16];
+        const bool read = descriptor >= 0 && ::read(descriptor, first, sizeof first) > 0;
+        if (descriptor >= 0) ::close(descriptor); // leaves after 16 bytes
+        return read;
+    });
+    FixedInterrupter never(false);
+    try {
+        staged.commit(&never);
+        ADD_FAILURE() << "the commit did not see its reader leave";
+    } catch (const vdbseg::Error& error) {
+        EXPECT_NE(std::string(error.what()).find("Broken pipe"), std::string::npos) << error.what();
+    }
+    EXPECT_TRUE(reader.get());
+    sigset_t pending;
+    ASSERT_EQ(sigpending(&pending), 0);
+    EXPECT_FALSE(sigismember(&pending, SIGPIPE)) << "a SIGPIPE was left pending";
 }
 
 } // namespace

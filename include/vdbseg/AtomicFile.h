@@ -48,12 +48,13 @@ public:
     ///        be undone) rather than renaming.
     bool copiesIntoADevice() const { return mCopyInto; }
     /// @brief Renames (or copies) the content into place.
-    /// @param interrupter  asked every 20 ms while a FIFO waits for its
-    ///                     reader, so that a stop ends the wait; may be null
-    ///                     (the open then blocks until a reader comes or a
-    ///                     signal interrupts it)
-    /// @throw InterruptedError when @a interrupter asks to stop before the
-    ///        FIFO had a reader (nothing was written into it)
+    /// @param interrupter  asked every 20 ms while a FIFO has no reader, so
+    ///                     that a stop ends the wait (a FIFO whose reader is
+    ///                     there is written whole); may be null (the open then
+    ///                     blocks until a reader comes or a signal interrupts
+    ///                     it)
+    /// @throw InterruptedError when @a interrupter asks to stop while the
+    ///        FIFO has no reader (nothing was written into it)
     /// @throw Error when the rename or the copy fails; the temporary is then
     ///        removed by the destructor
     void commit(Interrupter* interrupter = nullptr);
