@@ -915,6 +915,20 @@ TEST(CommandSegment, UnwritableOutputLeavesNoOtherFile)
         EXPECT_TRUE(fs::is_symlink(fs::symlink_status(dir.file("dangling"))));
         EXPECT_FALSE(fs::exists(dir.file("out.ply")));
     }
+    // An output inside a loop of links: the loop is named, not a missing folder.
+    fs::create_symlink(dir.file("loop_b"), dir.file("loop_a"));
+    fs::create_symlink(dir.file("loop_a"), dir.file("loop_b"));
+    {
+        const auto run = runCli({"segment", cube.path.string(), "--seeds", "0", "-q", "-o",
+                                 (dir.file("loop_a") / "parts.ply").string()});
+        EXPECT_EQ(run.exitCode, 1) << run.err;
+        EXPECT_NE(run.err.find("cannot reach the folder " + dir.file("loop_a").string() +
+                               " (Too many levels of symbolic links)"),
+                  std::string::npos)
+            << run.err;
+    }
+    fs::remove(dir.file("loop_a"));
+    fs::remove(dir.file("loop_b"));
     const test::TempDir out;
     auto run = runCli({"segment", cube.path.string(), "-o", (missing / "parts.ply").string(),
                        "--vdb", out.file("parts.vdb").string(), "--seeds", "0", "-q"});

@@ -16,6 +16,7 @@
 #include <sstream>
 
 #include <sys/stat.h>
+#include <unistd.h>
 
 namespace vdbseg::cli {
 
@@ -121,6 +122,43 @@ bool sameFile(const std::filesystem::path& a, const std::filesystem::path& b)
 }
 
 } // namespace
+
+void checkWritableFolder(const std::filesystem::path& folder, const std::filesystem::path& output)
+{
+    std::error_code error;
+    if (!std::filesystem::is_directory(folder, error)) {
+        throw Error(output.string() + ": " + folder.string() + " is not a folder");
+    }
+    if (::access(folder.c_str(), W_OK) != 0) {
+        throw Error(output.string() + ": cannot write in " + folder.string() + " (" +
+                    std::strerror(errno) + ")");
+    }
+}
+
+void checkWritableOutput(const std::filesystem::path& path)
+{
+    std::error_code error;
+    if (std::filesystem::is_directory(path, error)) throw Error(path.string() + ": is a folder");
+    // A device or a pipe is written by a copy into it (StagedFile), not in
+    // its folder.
+    if (isDeviceOrPipe(path)) {
+        if (::access(path.c_str(), W_OK) != 0) {
+            throw Error(path.string() + ": cannot write (" + std::strerror(errno) + ")");
+        }
+        return;
+    }
+    const std::filesystem::path target = linkTarget(path);
+    const std::filesystem::path folder = target.parent_path().empty() ? "." : target.parent_path();
+    if (!std::filesystem::exists(folder, error)) {
+        // A loop of links above it, say, is not a missing folder.
+        if (error && error != std::errc::no_such_file_or_directory) {
+            throw Error(path.string() + ": cannot reach the folder " + folder.string() + " (" +
+                        error.message() + ")");
+        }
+        throw Error(path.string() + ": the folder " + folder.string() + " does not exist");
+    }
+    checkWritableFolder(folder, path);
+}
 
 void checkDistinctPaths(const std::vector<NamedPath>& inputs, const std::vector<NamedPath>& outputs)
 {

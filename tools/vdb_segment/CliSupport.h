@@ -77,6 +77,17 @@ struct NamedPath
     std::filesystem::path path;
 };
 
+/// @brief Fails unless @a folder is a folder the run may write in.
+/// @param output  the output being checked, named in the message
+/// @throw Error
+void checkWritableFolder(const std::filesystem::path& folder, const std::filesystem::path& output);
+
+/// @brief Fails before any work when the output file @a path could not be
+///        written: a folder, a missing or unwritable folder (through links),
+///        an unwritable device or pipe.
+/// @throw Error naming @a path
+void checkWritableOutput(const std::filesystem::path& path);
+
 /// @brief Fails before any work when an output names the same file as an
 ///        input or as another output (through links, `..` or hard links
 ///        alike): the run would destroy its own input or one output would

@@ -54,6 +54,7 @@ void printSummary(const CurvatureArguments& args, const PointCloud& cloud,
 void runCurvature(const CurvatureArguments& args)
 {
     checkDistinctPaths({{"input", args.input}}, {{"-o", args.output}});
+    checkWritableOutput(args.output);
     const GeometryOptions options = args.geometry.resolve();
 
     const auto threadLimit = limitThreads(args.run.threads);

@@ -117,6 +117,7 @@ void runEval(const EvalOptions& options)
     if (!options.outputPath.empty()) {
         checkDistinctPaths({{"--truth", options.truthPath}, {"--result", options.resultPath}},
                            {{"-o", options.outputPath}});
+        checkWritableOutput(options.outputPath);
     }
     const auto threadLimit = limitThreads(options.run.threads);
     ConsoleInterrupter interrupter(options.run.quiet);

@@ -39,6 +39,7 @@ void generate(const GenerateArguments& args)
     }
     if (args.shape.empty()) throw ParameterError("SHAPE is required (see --list)");
     if (args.output.empty()) throw ParameterError("--output is required");
+    checkWritableOutput(args.output);
 
     const auto threadLimit = limitThreads(args.run.threads);
     ConsoleInterrupter interrupter(args.run.quiet);

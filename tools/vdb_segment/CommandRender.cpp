@@ -183,6 +183,7 @@ void runRender(const RenderCommandOptions& options)
     ConsoleInterrupter interrupter(options.run.quiet);
     // Options first, so that a bad one fails before a long read.
     checkDistinctPaths({{"input", options.inputPath}}, {{"-o", options.outputPath}});
+    checkWritableOutput(options.outputPath);
     const RenderOptions render = renderOptions(options);
     const ColorMapEnds ends = colorMapEnds(options);
 

@@ -1,5 +1,7 @@
 #include "SegmentationReport.h"
 
+#include "CliSupport.h"
+
 #include <vdbseg/AtomicFile.h>
 #include <vdbseg/Error.h>
 #include <vdbseg/FrontSurfaces.h>
@@ -233,38 +235,6 @@ void refuseDanglingLinks(const std::filesystem::path& folder)
     }
 }
 
-void checkWritableFolder(const std::filesystem::path& folder, const std::filesystem::path& output)
-{
-    std::error_code error;
-    if (!std::filesystem::is_directory(folder, error)) {
-        throw Error(output.string() + ": " + folder.string() + " is not a folder");
-    }
-    if (::access(folder.c_str(), W_OK) != 0) {
-        throw Error(output.string() + ": cannot write in " + folder.string() + " (" +
-                    std::strerror(errno) + ")");
-    }
-}
-
-void checkWritableFile(const std::filesystem::path& path)
-{
-    std::error_code error;
-    if (std::filesystem::is_directory(path, error)) throw Error(path.string() + ": is a folder");
-    // A device or a pipe is written by a copy into it (StagedFile), not in
-    // its folder.
-    if (isDeviceOrPipe(path)) {
-        if (::access(path.c_str(), W_OK) != 0) {
-            throw Error(path.string() + ": cannot write (" + std::strerror(errno) + ")");
-        }
-        return;
-    }
-    const std::filesystem::path target = linkTarget(path);
-    const std::filesystem::path folder = target.parent_path().empty() ? "." : target.parent_path();
-    if (!std::filesystem::exists(folder, error)) {
-        throw Error(path.string() + ": the folder " + folder.string() + " does not exist");
-    }
-    checkWritableFolder(folder, path);
-}
-
 } // namespace
 
 std::filesystem::path createFolders(const std::filesystem::path& folder)
@@ -301,9 +271,9 @@ bool isFrontMeshName(const std::string& name) { return frontMeshIndex(name).has_
 
 void checkSegmentationOutputs(const SegmentationOutputs& outputs)
 {
-    checkWritableFile(outputs.ply);
-    if (outputs.vdb) checkWritableFile(*outputs.vdb);
-    if (outputs.report) checkWritableFile(*outputs.report);
+    checkWritableOutput(outputs.ply);
+    if (outputs.vdb) checkWritableOutput(*outputs.vdb);
+    if (outputs.report) checkWritableOutput(*outputs.report);
     if (outputs.frontsMesh) {
         // Created when missing, with its missing parents, in the nearest
         // folder that exists.
