@@ -8,7 +8,6 @@
 #include <cstring>
 
 #include <fcntl.h>
-#include <sys/mman.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -42,12 +41,17 @@ std::optional<PointCloudFormat> pointCloudFormatFromName(const std::string& name
 
 namespace {
 
-/// The whole file, mapped read-only: the readers parse it in place, with no
-/// copy and no per-line stream overhead.
-class MappedFile
+/// The whole file, read into memory once: the readers parse it in place,
+/// with no per-line stream overhead. Read rather than mapped: a mapped file
+/// that another process truncates while it is parsed kills the reader with
+/// SIGBUS, where a read simply ends early (and the reader then finds the
+/// file truncated). Read to its end whatever its size says, so that a file
+/// that grows meanwhile, or a virtual file that reports size 0, is read as
+/// it is.
+class FileBytes
 {
 public:
-    MappedFile(const fs::path& path, const std::string& source)
+    FileBytes(const fs::path& path, const std::string& source)
     {
         // Non-blocking, so that a FIFO without a writer is refused below
         // instead of holding the open() forever; regular files ignore it.
@@ -56,32 +60,34 @@ public:
         struct stat status {};
         if (::fstat(fd, &status) != 0 || !S_ISREG(status.st_mode)) {
             ::close(fd);
-            throw InputError(source + ": not a regular file (the readers map whole files: save a "
+            throw InputError(source + ": not a regular file (the readers read whole files: save a "
                                       "pipe's or a device's content to a file first)");
         }
-        mSize = static_cast<std::size_t>(status.st_size);
-        if (mSize == 0) {
-            ::close(fd);
-            throw InputError(source + ": the file is empty");
+        // One byte beyond the size, so that the read which finds the end
+        // has room and the buffer grows only for a file that grew.
+        mBytes.resize(static_cast<std::size_t>(status.st_size) + 1);
+        std::size_t filled = 0;
+        for (;;) {
+            if (filled == mBytes.size()) mBytes.resize(2 * mBytes.size());
+            const ssize_t got = ::read(fd, mBytes.data() + filled, mBytes.size() - filled);
+            if (got < 0 && errno == EINTR) continue;
+            if (got < 0) {
+                const int readError = errno;
+                ::close(fd);
+                throw InputError(source + ": cannot read (" + std::strerror(readError) + ")");
+            }
+            if (got == 0) break;
+            filled += static_cast<std::size_t>(got);
         }
-        void* data = ::mmap(nullptr, mSize, PROT_READ, MAP_PRIVATE, fd, 0);
-        const int mapError = errno;
         ::close(fd);
-        if (data == MAP_FAILED) {
-            throw InputError(source + ": cannot read (" + std::strerror(mapError) + ")");
-        }
-        ::madvise(data, mSize, MADV_SEQUENTIAL);
-        mData = static_cast<const char*>(data);
+        mBytes.resize(filled);
+        if (mBytes.empty()) throw InputError(source + ": the file is empty");
     }
-    ~MappedFile() { ::munmap(const_cast<char*>(mData), mSize); }
-    MappedFile(const MappedFile&) = delete;
-    MappedFile& operator=(const MappedFile&) = delete;
 
-    std::string_view bytes() const { return std::string_view(mData, mSize); }
+    std::string_view bytes() const { return mBytes; }
 
 private:
-    const char* mData = nullptr;
-    std::size_t mSize = 0;
+    std::string mBytes;
 };
 
 std::string lowerExtension(const fs::path& path)
@@ -172,7 +178,7 @@ PointCloud readPointCloud(const fs::path& path, const ReadOptions& options,
 {
     ScopedOperation operation(interrupter, "read point cloud");
     const std::string source = path.string();
-    const MappedFile file(path, source);
+    const FileBytes file(path, source);
     // Text exported on Windows (Excel's CSV) may start with a UTF-8 byte
     // order mark; no format gives those bytes a meaning.
     std::string_view bytes = file.bytes();

@@ -13,6 +13,8 @@
 #include <future>
 #include <limits>
 #include <random>
+#include <string>
+#include <thread>
 
 #include <fcntl.h>
 #include <sys/stat.h>
@@ -961,6 +963,35 @@ TEST(ReadErrors, FifoWithoutAWriterIsRefusedAtOnce)
         ADD_FAILURE() << "the read waited for a writer";
     }
     EXPECT_NE(read.get().find("not a regular file"), std::string::npos);
+}
+
+TEST(ReadErrors, AFileTruncatedWhileItIsReadIsAnErrorNotACrash)
+{
+    // A mapped file that shrinks under the parser raises SIGBUS, which would
+    // end this test program; a file read into memory ends early instead,
+    // and is then read whole or found truncated. The truncation comes at
+    // several moments of a read that takes tens of milliseconds.
+    const TempDir dir;
+    const auto path = dir.file("big.ply");
+    std::string content = "ply\nformat ascii 1.0\nelement vertex 600000\nproperty float x\n"
+                          "property float y\nproperty float z\nend_header\n";
+    for (int i = 0; i < 600000; ++i) {
+        content += std::to_string(i % 1000) + ".125 " + std::to_string(i / 1000) + ".5 0.0625\n";
+    }
+    for (const int delayMs : {0, 2, 5, 10, 20, 40}) {
+        writeFileBytes(path, content);
+        std::thread truncate([&] {
+            std::this_thread::sleep_for(std::chrono::milliseconds(delayMs));
+            EXPECT_EQ(::truncate(path.c_str(), 1000), 0);
+        });
+        try {
+            const PointCloud cloud = vdbseg::readPointCloud(path);
+            EXPECT_EQ(cloud.size(), 600000u);
+        } catch (const vdbseg::InputError& error) {
+            EXPECT_EQ(std::string(error.what()).find('\n'), std::string::npos) << error.what();
+        }
+        truncate.join();
+    }
 }
 
 TEST(ReadErrors, MissingFileAndDirectory)
