@@ -3,13 +3,16 @@
 #include <vdbseg/Error.h>
 
 #include <atomic>
+#include <charconv>
 #include <cerrno>
 #include <chrono>
 #include <cstring>
 #include <fstream>
 #include <mutex>
+#include <optional>
 #include <set>
 #include <string>
+#include <string_view>
 #include <thread>
 #include <vector>
 
@@ -104,35 +107,49 @@ private:
     sigset_t mSigpipe, mPrevious;
 };
 
-/// Copies @a from to the device or pipe @a to, checking every write (a
-/// full device, a reader gone); @a named is the output as the user gave it.
-void copyInto(const fs::path& from, const fs::path& to, const fs::path& named, Interrupter* interrupter)
+/// Copies @a from into the open @a descriptor, checking every write (a full
+/// device, a reader gone); @a named is the output as the user gave it.
+void copyInto(const fs::path& from, int descriptor, const fs::path& named)
 {
     std::ifstream in(from, std::ios::binary);
     if (!in) throw Error(from.string() + ": cannot read (" + std::strerror(errno) + ")");
     std::vector<char> buffer(1 << 16);
-    const SigpipeHeldOff sigpipeHeldOff;
-    const int descriptor = openForCopy(to, named, interrupter);
-    try {
-        while (in) {
-            in.read(buffer.data(), static_cast<std::streamsize>(buffer.size()));
-            const char* next = buffer.data();
-            auto left = static_cast<std::size_t>(in.gcount());
-            while (left > 0) {
-                const ssize_t written = ::write(descriptor, next, left);
-                // A stop signal does not cut an output short (all or nothing).
-                if (written < 0 && errno == EINTR) continue;
-                if (written < 0) throw cannotWrite(named, errno);
-                next += written;
-                left -= static_cast<std::size_t>(written);
-            }
+    while (in) {
+        in.read(buffer.data(), static_cast<std::streamsize>(buffer.size()));
+        const char* next = buffer.data();
+        auto left = static_cast<std::size_t>(in.gcount());
+        while (left > 0) {
+            const ssize_t written = ::write(descriptor, next, left);
+            // A stop signal does not cut an output short (all or nothing).
+            if (written < 0 && errno == EINTR) continue;
+            if (written < 0) throw cannotWrite(named, errno);
+            next += written;
+            left -= static_cast<std::size_t>(written);
         }
-        if (in.bad()) throw Error(from.string() + ": cannot read (" + std::strerror(errno) + ")");
-    } catch (...) {
-        ::close(descriptor);
-        throw;
     }
-    if (::close(descriptor) != 0) throw cannotWrite(named, errno);
+    if (in.bad()) throw Error(from.string() + ": cannot read (" + std::strerror(errno) + ")");
+}
+
+/// The descriptor that @a path names by the conventions of /dev and /proc
+/// (/dev/stdout, /dev/stderr, /dev/fd/N, /proc/self/fd/N), if it names one.
+/// Such an output is written into that descriptor as the shell opened it:
+/// the link it is would lead a rename to replace the file the shell
+/// redirected into (losing what `>>` appends to), or to recreate one that
+/// was deleted meanwhile.
+std::optional<int> namedDescriptor(const fs::path& path)
+{
+    const std::string name = path.lexically_normal().string();
+    if (name == "/dev/stdout") return 1;
+    if (name == "/dev/stderr") return 2;
+    for (const std::string_view folder : {"/dev/fd/", "/proc/self/fd/"}) {
+        if (name.size() <= folder.size() || name.compare(0, folder.size(), folder) != 0) continue;
+        int descriptor = -1;
+        const char* begin = name.data() + folder.size();
+        const char* end = name.data() + name.size();
+        const auto [last, error] = std::from_chars(begin, end, descriptor);
+        if (error == std::errc() && last == end && descriptor >= 0) return descriptor;
+    }
+    return std::nullopt;
 }
 
 /// The temporaries of the StagedFiles alive in this process. Each is private
@@ -189,6 +206,7 @@ fs::path linkTarget(const fs::path& path)
 
 bool isDeviceOrPipe(const fs::path& path)
 {
+    if (namedDescriptor(path)) return true;
     std::error_code error;
     const fs::file_status status = fs::status(path, error); // through links
     return fs::exists(status) && !fs::is_regular_file(status) && !fs::is_directory(status);
@@ -228,7 +246,19 @@ void StagedFile::commit(Interrupter* interrupter)
 {
     if (mCommitted) return;
     if (mCopyInto) {
-        copyInto(mTemporary, mPath, mPath, interrupter);
+        const SigpipeHeldOff sigpipeHeldOff;
+        if (const std::optional<int> named = namedDescriptor(mPath)) {
+            copyInto(mTemporary, *named, mPath);
+        } else {
+            const int descriptor = openForCopy(mPath, mPath, interrupter);
+            try {
+                copyInto(mTemporary, descriptor, mPath);
+            } catch (...) {
+                ::close(descriptor);
+                throw;
+            }
+            if (::close(descriptor) != 0) throw cannotWrite(mPath, errno);
+        }
         std::error_code ignored;
         fs::remove(mTemporary, ignored);
     } else {

@@ -1,15 +1,19 @@
-// What every command that writes a file does with an output it cannot
-// write: it says so before any work (reading, estimating, rendering), as
-// `segment` does, rather than after it.
+// How the commands treat the paths of their outputs: one that cannot be
+// written is refused before any work (reading, estimating, rendering), as
+// `segment` does, rather than after it; /dev/stdout is written where the
+// shell pointed it.
 #include <vdbseg/WritePointCloud.h>
 
 #include "TestSupport.h"
 
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <string>
 #include <vector>
+
+#include <sys/stat.h>
 
 namespace {
 
@@ -49,6 +53,38 @@ TEST(CommandOutputs, AnUnwritableOutputIsRefusedBeforeAnyWork)
         // refusal before any work comes without one.
         EXPECT_EQ(run.err.find(" s\n"), std::string::npos) << c.args[0] << "\n" << run.err;
         EXPECT_FALSE(fs::exists(missing));
+    }
+}
+
+TEST(CommandOutputs, DevStdoutIntoAFileKeepsTheShellsRedirection)
+{
+    // /dev/stdout is a link to the file the shell opened: followed and
+    // renamed over, it replaced that file (what `>>` appended to was lost)
+    // or, once the file was deleted, made a new one named "... (deleted)".
+    const TempDir dir;
+    const fs::path cloud = dir.file("cube.ply"), labels = dir.file("labels.ply");
+    vdbseg::writePly(vdbseg::test::shape("cube", 600), cloud);
+    ASSERT_EQ(runCli({"segment", cloud.string(), "--seeds", "0", "-q", "-o", labels.string()}).exitCode, 0);
+    const std::string eval = vdbseg::test::cliPath() + " eval -q --truth '" + cloud.string() +
+                             "' --result '" + labels.string() + "' -o /dev/stdout";
+    const fs::path log = dir.file("log.json");
+    vdbseg::test::writeFileBytes(log, "earlier\n");
+    struct stat before {};
+    ASSERT_EQ(::stat(log.c_str(), &before), 0);
+    ASSERT_EQ(std::system((eval + " >> '" + log.string() + "'").c_str()), 0);
+    struct stat after {};
+    ASSERT_EQ(::stat(log.c_str(), &after), 0);
+    EXPECT_EQ(after.st_ino, before.st_ino);
+    const std::string appended = vdbseg::test::readFileBytes(log);
+    EXPECT_EQ(appended.rfind("earlier\n{", 0), 0u) << appended;
+    // eval prints its JSON and writes it to -o: twice, one after the other.
+    EXPECT_NE(appended.find("rand_index_error", appended.find("rand_index_error") + 1), std::string::npos);
+
+    const fs::path gone = dir.file("gone.json");
+    const std::string deleted = "exec > '" + gone.string() + "'; rm '" + gone.string() + "'; " + eval;
+    ASSERT_EQ(std::system(("bash -c \"" + deleted + "\"").c_str()), 0);
+    for (const auto& entry : fs::directory_iterator(dir.path())) {
+        EXPECT_EQ(entry.path().filename().string().find("gone"), std::string::npos) << entry.path();
     }
 }
 
