@@ -282,4 +282,16 @@ void writeFileAtomically(const fs::path& path,
     staged.commit();
 }
 
+void writeBytesAtomically(const fs::path& path, std::string_view bytes)
+{
+    writeFileAtomically(path, [&](const fs::path& temporary) {
+        std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
+        if (!out) throw cannotWrite(path, errno);
+        out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+        // The last buffer reaches the file at close(): a full disk shows there.
+        out.close();
+        if (!out) throw cannotWrite(path, errno);
+    });
+}
+
 } // namespace vdbseg

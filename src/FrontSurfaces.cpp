@@ -6,6 +6,8 @@
 #include <openvdb/tools/TopologyToLevelSet.h>
 #include <openvdb/tools/VolumeToMesh.h>
 
+#include <cerrno>
+#include <cstring>
 #include <fstream>
 
 namespace vdbseg {
@@ -50,7 +52,7 @@ void writeMeshObj(const TriangleMesh& mesh, const std::filesystem::path& path)
 {
     writeFileAtomically(path, [&mesh, &path](const std::filesystem::path& temporary) {
         std::ofstream out(temporary);
-        if (!out) throw Error(path.string() + ": cannot open for writing");
+        if (!out) throw Error(path.string() + ": cannot write (" + std::strerror(errno) + ")");
         out << "# vdbseg front region: " << mesh.vertices.size() << " vertices, "
             << mesh.triangles.size() << " triangles\n";
         for (const Eigen::Vector3f& v : mesh.vertices) {
@@ -59,7 +61,9 @@ void writeMeshObj(const TriangleMesh& mesh, const std::filesystem::path& path)
         for (const auto& t : mesh.triangles) {
             out << "f " << t[0] + 1 << ' ' << t[1] + 1 << ' ' << t[2] + 1 << '\n';
         }
-        if (!out) throw Error(path.string() + ": write failed");
+        // The last buffer reaches the file at close(): a full disk shows there.
+        out.close();
+        if (!out) throw Error(path.string() + ": cannot write (" + std::strerror(errno) + ")");
     });
 }
 

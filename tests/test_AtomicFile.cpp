@@ -132,6 +132,30 @@ TEST(WriteFileAtomically, WritesAStagedTemporaryInPlace)
 }
 
 
+TEST(WriteBytesAtomically, AWriteCutShortIsAnErrorAndLeavesTheTarget)
+{
+    // Under the limit the content sits in the stream's buffer until close():
+    // only a check after it sees the write fail.
+    const TempDir dir;
+    const fs::path target = dir.file("report.json");
+    writeFileBytes(target, "earlier run");
+    {
+        const vdbseg::test::FileSizeLimit limit(100);
+        try {
+            vdbseg::writeBytesAtomically(target, std::string(1000, 'x'));
+            ADD_FAILURE() << "a file cut at 100 bytes was written without an error";
+        } catch (const vdbseg::Error& error) {
+            EXPECT_NE(std::string(error.what()).find("report.json: cannot write (File too large)"),
+                      std::string::npos)
+                << error.what();
+        }
+    }
+    EXPECT_EQ(readFileBytes(target), "earlier run");
+    EXPECT_EQ(namesIn(dir.path()), std::vector<std::string>{"report.json"});
+    vdbseg::writeBytesAtomically(target, "this run");
+    EXPECT_EQ(readFileBytes(target), "this run");
+}
+
 /// Asks to stop from the start, or never.
 class FixedInterrupter : public vdbseg::Interrupter
 {

@@ -873,6 +873,8 @@ TEST(CommandSegment, AbsurdParametersAreUsageErrors)
         {with({"--snapshots", "0"}), 2, "--snapshots"},
         {with({"--snapshots", "5"}), 2, "--vdb"},
         {with({"--cfl", "5"}), 2, "--cfl"},
+        // Fronts would never stop by speed: every run would go to the step cap.
+        {with({"--stop-speed", "0"}), 2, "--stop-speed"},
         {with({"--speed-range", "0.3,0.1"}), 2, "speed"},
         {with({"--speed-curvature", "wiggly"}), 2, "--speed-curvature"},
         {with({"--crease-offsets", "3,0.5"}), 2, "--crease-offsets"},

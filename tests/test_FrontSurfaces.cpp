@@ -14,12 +14,9 @@
 #include <openvdb/points/PointDataGrid.h>
 
 #include <cmath>
-#include <csignal>
 #include <cstdlib>
 #include <map>
 #include <set>
-
-#include <sys/resource.h>
 
 namespace {
 
@@ -133,28 +130,8 @@ TEST(VdbExport, AWriteThatCannotCompleteFailsAndLeavesTheTarget)
     const auto path = dir.file("cube.vdb");
     test::writeFileBytes(path, "an earlier run's");
 
-    // Files of this process may not grow past 64 KiB meanwhile; SIGXFSZ
-    // ignored, a write past it fails with EFBIG instead of killing us.
-    struct FileSizeLimit
     {
-        rlimit before{};
-        void (*handler)(int) = nullptr;
-        explicit FileSizeLimit(rlim_t bytes)
-        {
-            getrlimit(RLIMIT_FSIZE, &before);
-            rlimit limited = before;
-            limited.rlim_cur = bytes;
-            setrlimit(RLIMIT_FSIZE, &limited);
-            handler = std::signal(SIGXFSZ, SIG_IGN);
-        }
-        ~FileSizeLimit()
-        {
-            setrlimit(RLIMIT_FSIZE, &before);
-            std::signal(SIGXFSZ, handler);
-        }
-    };
-    {
-        const FileSizeLimit limit(64 * 1024);
+        const test::FileSizeLimit limit(64 * 1024); // as a full disk would
         try {
             writeSegmentationVdb(path, result, cube.positions, {});
             ADD_FAILURE() << "a VDB cut at 64 KiB was written without an error";

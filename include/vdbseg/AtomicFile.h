@@ -7,6 +7,7 @@
 
 #include <filesystem>
 #include <functional>
+#include <string_view>
 
 namespace vdbseg {
 
@@ -79,5 +80,10 @@ private:
 /// @throw Error as StagedFile
 void writeFileAtomically(const std::filesystem::path& path,
                          const std::function<void(const std::filesystem::path& temporaryPath)>& write);
+
+/// @brief writeFileAtomically() of @a bytes as they are (a JSON text, say),
+///        every write checked, the last one included.
+/// @throw Error naming @a path and the reason
+void writeBytesAtomically(const std::filesystem::path& path, std::string_view bytes);
 
 } // namespace vdbseg

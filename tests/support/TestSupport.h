@@ -6,10 +6,13 @@
 
 #include <vdbseg/PointCloud.h>
 
+#include <csignal>
 #include <filesystem>
 #include <optional>
 #include <string>
 #include <vector>
+
+#include <sys/resource.h>
 
 namespace vdbseg::test {
 
@@ -95,6 +98,33 @@ std::string readFileBytes(const std::filesystem::path& path);
 
 /// @brief Writes @a bytes to @a path, replacing it.
 void writeFileBytes(const std::filesystem::path& path, const std::string& bytes);
+
+/// @brief While alive, files of this process may not grow past @a bytes and
+///        SIGXFSZ is ignored, so a write past the limit fails with EFBIG (as
+///        on a full disk) instead of killing the process.
+class FileSizeLimit
+{
+public:
+    explicit FileSizeLimit(rlim_t bytes)
+    {
+        getrlimit(RLIMIT_FSIZE, &mBefore);
+        rlimit limited = mBefore;
+        limited.rlim_cur = bytes;
+        setrlimit(RLIMIT_FSIZE, &limited);
+        mHandler = std::signal(SIGXFSZ, SIG_IGN);
+    }
+    ~FileSizeLimit()
+    {
+        setrlimit(RLIMIT_FSIZE, &mBefore);
+        std::signal(SIGXFSZ, mHandler);
+    }
+    FileSizeLimit(const FileSizeLimit&) = delete;
+    FileSizeLimit& operator=(const FileSizeLimit&) = delete;
+
+private:
+    rlimit mBefore{};
+    void (*mHandler)(int) = nullptr;
+};
 
 } // namespace vdbseg::test
 

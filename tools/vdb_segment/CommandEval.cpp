@@ -138,12 +138,7 @@ void runEval(const EvalOptions& options)
 
     const std::string text = metricsToJson(metrics, options).dump(2) + "\n";
     if (!options.outputPath.empty()) {
-        writeFileAtomically(options.outputPath, [&](const std::filesystem::path& temporary) {
-            std::ofstream out(temporary, std::ios::binary);
-            out << text;
-            out.close();
-            if (!out) throw Error(options.outputPath + ": cannot write");
-        });
+        writeBytesAtomically(options.outputPath, text);
     }
     std::cout << text << std::flush;
 }

@@ -219,7 +219,7 @@ void addSegmentationOptions(CLI::App& command, SegmentationArguments& args)
         ->capture_default_str();
     command.add_option("--stop-speed", o.fronts.stopSpeed,
                        "A front stops once its frontier speed stays below this fraction of F_A")
-        ->check(numberIn(0.0, 0.99))
+        ->check(numberIn(0.01, 0.99))
         ->capture_default_str();
     command.add_option("--stop-window", o.fronts.stopWindow,
                        "... for as long as this many steps take at full speed")

@@ -195,11 +195,7 @@ void writeSegmentationReport(const std::filesystem::path& path, const std::files
 {
     const std::string text =
         segmentationReport(input, positions, result, segmentation, geometry, warnings, inputOutput).dump(2) + "\n";
-    writeFileAtomically(path, [&](const std::filesystem::path& temporary) {
-        std::ofstream out(temporary, std::ios::binary);
-        out << text;
-        if (!out) throw Error(path.string() + ": cannot write the report");
-    });
+    writeBytesAtomically(path, text);
 }
 
 namespace {
