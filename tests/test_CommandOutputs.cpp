@@ -88,4 +88,27 @@ TEST(CommandOutputs, DevStdoutIntoAFileKeepsTheShellsRedirection)
     }
 }
 
+TEST(CommandOutputs, AReaderThatLeavesEarlyIsAnErrorNotTheEndOfTheRun)
+{
+    // With SIGPIPE at its default a `| head` killed the tool (exit 141): a
+    // segmentation whose progress went into the pipe ended without outputs.
+    const TempDir dir;
+    const fs::path cloud = dir.file("cube.ply"), labels = dir.file("labels.ply");
+    vdbseg::writePly(vdbseg::test::shape("cube", 600), cloud);
+    const std::string cli = vdbseg::test::cliPath();
+    const fs::path status = dir.file("status.txt"), err = dir.file("err.txt");
+    const auto exitOfFirst = [&](const std::string& pipeline) {
+        const std::string script = pipeline + "; echo \\${PIPESTATUS[0]} > '" + status.string() + "'";
+        EXPECT_EQ(std::system(("bash -c \"" + script + "\"").c_str()), 0) << pipeline;
+        return std::stoi(vdbseg::test::readFileBytes(status));
+    };
+    EXPECT_EQ(exitOfFirst(cli + " info '" + cloud.string() + "' 2> '" + err.string() + "' | true"), 1);
+    const std::string message = vdbseg::test::readFileBytes(err);
+    EXPECT_NE(message.find("cannot write to the standard output (Broken pipe)"), std::string::npos) << message;
+    EXPECT_EQ(exitOfFirst(cli + " segment '" + cloud.string() + "' --seeds 0 -o '" + labels.string() +
+                          "' 2>&1 | head -c 1 > /dev/null"),
+              0);
+    EXPECT_TRUE(fs::exists(labels));
+}
+
 } // namespace

@@ -229,6 +229,11 @@ std::shared_ptr<tbb::global_control> limitThreads(int threads)
 
 void installSignalHandlers()
 {
+    // A reader that leaves early (`| head`) then makes a write fail with
+    // EPIPE, which is reported in one line, instead of killing the run by
+    // signal; a run whose progress went into that pipe still writes its
+    // outputs.
+    std::signal(SIGPIPE, SIG_IGN);
     // SIGHUP: the terminal closed.
     for (const int signal : {SIGINT, SIGTERM, SIGHUP}) {
         struct sigaction action {};

@@ -9,6 +9,8 @@
 
 #include <openvdb/openvdb.h>
 
+#include <cerrno>
+#include <cstring>
 #include <iostream>
 
 int main(int argc, char** argv)
@@ -41,7 +43,12 @@ int main(int argc, char** argv)
     } catch (const CLI::ParseError& e) {
         // --help and --version are "errors" with exit code 0 in CLI11.
         const int code = tool.exit(e);
-        return code == 0 ? kExitSuccess : kExitUsage;
+        if (code != 0) return kExitUsage;
+        if (!(std::cout << std::flush)) {
+            std::cerr << "vdb_segment: cannot write to the standard output (" << std::strerror(errno) << ")\n";
+            return kExitFailure;
+        }
+        return kExitSuccess;
     }
 
     openvdb::initialize();
