@@ -17,6 +17,7 @@
 #include <vector>
 
 #include <fcntl.h>
+#include <poll.h>
 #include <pthread.h>
 #include <signal.h>
 #include <time.h>
@@ -108,48 +109,46 @@ private:
 };
 
 /// Copies @a from into the open @a descriptor, checking every write (a full
-/// device, a reader gone); @a named is the output as the user gave it.
-void copyInto(const fs::path& from, int descriptor, const fs::path& named)
+/// device, a reader gone); @a named is the output as the user gave it. A
+/// descriptor its opener left non-blocking (a shell's stdout may be) is
+/// waited for. A write a signal interrupts is resumed (a stop does not cut
+/// an output short), unless @a interrupter asks to stop: a reader that does
+/// not read would otherwise hold the run for ever.
+void copyInto(const fs::path& from, int descriptor, const fs::path& named, Interrupter* interrupter)
 {
     std::ifstream in(from, std::ios::binary);
     if (!in) throw Error(from.string() + ": cannot read (" + std::strerror(errno) + ")");
     std::vector<char> buffer(1 << 16);
+    std::size_t copied = 0;
+    const auto stopIfAsked = [&] {
+        if (interrupter && interrupter->wasInterrupted()) {
+            throw Error(named.string() + ": cannot write (stopped after " + std::to_string(copied) +
+                        " bytes had been written)");
+        }
+    };
     while (in) {
         in.read(buffer.data(), static_cast<std::streamsize>(buffer.size()));
         const char* next = buffer.data();
         auto left = static_cast<std::size_t>(in.gcount());
         while (left > 0) {
             const ssize_t written = ::write(descriptor, next, left);
-            // A stop signal does not cut an output short (all or nothing).
-            if (written < 0 && errno == EINTR) continue;
+            if (written < 0 && errno == EINTR) {
+                stopIfAsked();
+                continue;
+            }
+            if (written < 0 && (errno == EAGAIN || errno == EWOULDBLOCK)) {
+                pollfd ready{descriptor, POLLOUT, 0};
+                if (::poll(&ready, 1, -1) < 0 && errno != EINTR) throw cannotWrite(named, errno);
+                stopIfAsked();
+                continue;
+            }
             if (written < 0) throw cannotWrite(named, errno);
             next += written;
             left -= static_cast<std::size_t>(written);
+            copied += static_cast<std::size_t>(written);
         }
     }
     if (in.bad()) throw Error(from.string() + ": cannot read (" + std::strerror(errno) + ")");
-}
-
-/// The descriptor that @a path names by the conventions of /dev and /proc
-/// (/dev/stdout, /dev/stderr, /dev/fd/N, /proc/self/fd/N), if it names one.
-/// Such an output is written into that descriptor as the shell opened it:
-/// the link it is would lead a rename to replace the file the shell
-/// redirected into (losing what `>>` appends to), or to recreate one that
-/// was deleted meanwhile.
-std::optional<int> namedDescriptor(const fs::path& path)
-{
-    const std::string name = path.lexically_normal().string();
-    if (name == "/dev/stdout") return 1;
-    if (name == "/dev/stderr") return 2;
-    for (const std::string_view folder : {"/dev/fd/", "/proc/self/fd/"}) {
-        if (name.size() <= folder.size() || name.compare(0, folder.size(), folder) != 0) continue;
-        int descriptor = -1;
-        const char* begin = name.data() + folder.size();
-        const char* end = name.data() + name.size();
-        const auto [last, error] = std::from_chars(begin, end, descriptor);
-        if (error == std::errc() && last == end && descriptor >= 0) return descriptor;
-    }
-    return std::nullopt;
 }
 
 /// The temporaries of the StagedFiles alive in this process. Each is private
@@ -189,6 +188,22 @@ LiveTemporaries& liveTemporaries()
 }
 
 } // namespace
+
+std::optional<int> namedDescriptor(const fs::path& path)
+{
+    const std::string name = path.lexically_normal().string();
+    if (name == "/dev/stdout") return 1;
+    if (name == "/dev/stderr") return 2;
+    for (const std::string_view folder : {"/dev/fd/", "/proc/self/fd/"}) {
+        if (name.size() <= folder.size() || name.compare(0, folder.size(), folder) != 0) continue;
+        int descriptor = -1;
+        const char* begin = name.data() + folder.size();
+        const char* end = name.data() + name.size();
+        const auto [last, error] = std::from_chars(begin, end, descriptor);
+        if (error == std::errc() && last == end && descriptor >= 0) return descriptor;
+    }
+    return std::nullopt;
+}
 
 fs::path linkTarget(const fs::path& path)
 {
@@ -248,11 +263,11 @@ void StagedFile::commit(Interrupter* interrupter)
     if (mCopyInto) {
         const SigpipeHeldOff sigpipeHeldOff;
         if (const std::optional<int> named = namedDescriptor(mPath)) {
-            copyInto(mTemporary, *named, mPath);
+            copyInto(mTemporary, *named, mPath, interrupter);
         } else {
             const int descriptor = openForCopy(mPath, mPath, interrupter);
             try {
-                copyInto(mTemporary, descriptor, mPath);
+                copyInto(mTemporary, descriptor, mPath, interrupter);
             } catch (...) {
                 ::close(descriptor);
                 throw;

@@ -6,6 +6,8 @@
 #include <cctype>
 #include <cerrno>
 #include <cstring>
+#include <new>
+#include <string>
 
 #include <fcntl.h>
 #include <sys/stat.h>
@@ -55,38 +57,47 @@ public:
     {
         // Non-blocking, so that a FIFO without a writer is refused below
         // instead of holding the open() forever; regular files ignore it.
-        const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
-        if (fd < 0) throw InputError(source + ": cannot open (" + std::strerror(errno) + ")");
+        const Descriptor file{::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK)};
+        if (file.fd < 0) throw InputError(source + ": cannot open (" + std::strerror(errno) + ")");
         struct stat status {};
-        if (::fstat(fd, &status) != 0 || !S_ISREG(status.st_mode)) {
-            ::close(fd);
+        if (::fstat(file.fd, &status) != 0 || !S_ISREG(status.st_mode)) {
             throw InputError(source + ": not a regular file (the readers read whole files: save a "
                                       "pipe's or a device's content to a file first)");
         }
-        // One byte beyond the size, so that the read which finds the end
-        // has room and the buffer grows only for a file that grew.
-        mBytes.resize(static_cast<std::size_t>(status.st_size) + 1);
-        std::size_t filled = 0;
-        for (;;) {
-            if (filled == mBytes.size()) mBytes.resize(2 * mBytes.size());
-            const ssize_t got = ::read(fd, mBytes.data() + filled, mBytes.size() - filled);
-            if (got < 0 && errno == EINTR) continue;
-            if (got < 0) {
-                const int readError = errno;
-                ::close(fd);
-                throw InputError(source + ": cannot read (" + std::strerror(readError) + ")");
+        try {
+            // One byte beyond the size, so that the read which finds the end
+            // has room and the buffer grows only for a file that grew.
+            mBytes.resize(static_cast<std::size_t>(status.st_size) + 1);
+            std::size_t filled = 0;
+            for (;;) {
+                if (filled == mBytes.size()) mBytes.resize(2 * mBytes.size());
+                const ssize_t got = ::read(file.fd, mBytes.data() + filled, mBytes.size() - filled);
+                if (got < 0 && errno == EINTR) continue;
+                if (got < 0) throw InputError(source + ": cannot read (" + std::strerror(errno) + ")");
+                if (got == 0) break;
+                filled += static_cast<std::size_t>(got);
             }
-            if (got == 0) break;
-            filled += static_cast<std::size_t>(got);
+            mBytes.resize(filled);
+        } catch (const std::bad_alloc&) {
+            throw InputError(source + ": too large to read into memory (" +
+                             std::to_string(status.st_size) + " bytes)");
         }
-        ::close(fd);
-        mBytes.resize(filled);
         if (mBytes.empty()) throw InputError(source + ": the file is empty");
     }
 
     std::string_view bytes() const { return mBytes; }
 
 private:
+    /// Closes the file on every way out of the constructor.
+    struct Descriptor
+    {
+        int fd;
+        ~Descriptor()
+        {
+            if (fd >= 0) ::close(fd);
+        }
+    };
+
     std::string mBytes;
 };
 

@@ -210,7 +210,10 @@ TEST(StagedFile, AFifoGetsTheWholeContentOnceItsReaderComes)
     std::this_thread::sleep_for(std::chrono::milliseconds(100)); // the commit waits meanwhile
     EXPECT_EQ(commit.wait_for(std::chrono::seconds(0)), std::future_status::timeout);
     auto reader = std::async(std::launch::async, [&] { return readFifo(fifo); });
-    commit.wait_for(std::chrono::seconds(30));
+    // (A commit that never ends would hold the test at the future's end,
+    // until the test's time limit.)
+    ASSERT_EQ(commit.wait_for(std::chrono::seconds(30)), std::future_status::ready)
+        << "the commit did not end once its reader came";
     if (reader.wait_for(std::chrono::seconds(5)) != std::future_status::ready) {
         // The commit never opened the FIFO: a writer that leaves at once
         // ends the reader, so that the test can end.
@@ -220,6 +223,39 @@ TEST(StagedFile, AFifoGetsTheWholeContentOnceItsReaderComes)
     commit.get();
     EXPECT_EQ(read.size(), content.size());
     EXPECT_TRUE(read == content);
+}
+
+TEST(StagedFile, ANamedDescriptorLeftNonBlockingGetsTheWholeContent)
+{
+    // /dev/fd/N is written into the descriptor as its opener left it; a
+    // non-blocking pipe whose reader is slow must be waited for, not failed
+    // with EAGAIN once its buffer is full.
+    int ends[2];
+    ASSERT_EQ(::pipe(ends), 0);
+    ASSERT_EQ(::fcntl(ends[1], F_SETFL, ::fcntl(ends[1], F_GETFL) | O_NONBLOCK), 0);
+    const std::string content(1 << 20, 'n');
+    auto reader = std::async(std::launch::async, [&] {
+        std::string read;
+        char chunk[8192];
+        for (ssize_t got; (got = ::read(ends[0], chunk, sizeof chunk)) > 0;) {
+            read.append(chunk, static_cast<std::size_t>(got));
+            std::this_thread::sleep_for(std::chrono::microseconds(200));
+        }
+        return read;
+    });
+    {
+        StagedFile staged("/dev/fd/" + std::to_string(ends[1]));
+        ASSERT_TRUE(staged.copiesIntoADevice());
+        writeFileBytes(staged.temporaryPath(), content);
+        try {
+            staged.commit();
+        } catch (const vdbseg::Error& error) {
+            ADD_FAILURE() << error.what();
+        }
+    }
+    ::close(ends[1]);
+    EXPECT_TRUE(reader.get() == content);
+    ::close(ends[0]);
 }
 
 TEST(StagedFile, AReaderThatLeavesIsAnErrorNotTheEndOfTheProcess)

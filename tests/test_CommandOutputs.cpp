@@ -102,7 +102,11 @@ TEST(CommandOutputs, AReaderThatLeavesEarlyIsAnErrorNotTheEndOfTheRun)
         EXPECT_EQ(std::system(("bash -c \"" + script + "\"").c_str()), 0) << pipeline;
         return std::stoi(vdbseg::test::readFileBytes(status));
     };
-    EXPECT_EQ(exitOfFirst(cli + " info '" + cloud.string() + "' 2> '" + err.string() + "' | true"), 1);
+    // The reader has left before the tool writes: `true` ends at once, the
+    // tool starts a second later.
+    EXPECT_EQ(exitOfFirst("(sleep 1; " + cli + " info '" + cloud.string() + "' 2> '" + err.string() +
+                          "') | true"),
+              1);
     const std::string message = vdbseg::test::readFileBytes(err);
     EXPECT_NE(message.find("cannot write to the standard output (Broken pipe)"), std::string::npos) << message;
     EXPECT_EQ(exitOfFirst(cli + " segment '" + cloud.string() + "' --seeds 0 -o '" + labels.string() +

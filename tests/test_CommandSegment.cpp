@@ -31,6 +31,7 @@
 #include <thread>
 
 #include <fcntl.h>
+#include <sys/ioctl.h>
 #include <sys/stat.h>
 #include <sys/sysmacros.h>
 #include <unistd.h>
@@ -1189,6 +1190,35 @@ TEST(CommandSegment, AStopWhileASecondFifoWaitsNamesWhatTheFirstReceived)
                               " had been written)"),
               std::string::npos)
         << result.err;
+}
+
+// A reader that opened the FIFO and does not read: the copy blocks once the
+// pipe's buffer is full, and a stop ends it (a write resumed after every
+// signal had made the run unstoppable), saying how much the reader got.
+TEST(CommandSegment, AStopEndsACopyIntoAReaderThatDoesNotRead)
+{
+    const test::TempDir dir;
+    const Shape cube = writeShape(dir, "cube", 4000);
+    const fs::path fifo = dir.file("parts.ply");
+    ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+    // Opened without blocking, so the test never waits for the tool here.
+    const int reader = ::open(fifo.c_str(), O_RDONLY | O_NONBLOCK);
+    ASSERT_GE(reader, 0);
+    test::CliProcess process({"segment", cube.path.string(), "--seeds", "0", "-q", "-o", fifo.string()});
+    // Until the copy has filled the pipe's buffer and blocks.
+    int queued = 0;
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+    while ((::ioctl(reader, FIONREAD, &queued) != 0 || queued < 65536) &&
+           std::chrono::steady_clock::now() < deadline) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    EXPECT_GE(queued, 65536);
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    process.sendSignal(SIGINT);
+    const auto result = process.wait(30); // killed (137) if the stop went unheard
+    ::close(reader);
+    EXPECT_EQ(result.exitCode, 130) << result.err;
+    EXPECT_NE(result.err.find("parts.ply: cannot write (stopped after "), std::string::npos) << result.err;
 }
 
 // The temporary's name does not grow with the target's: a name of 250

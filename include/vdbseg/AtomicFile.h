@@ -7,6 +7,7 @@
 
 #include <filesystem>
 #include <functional>
+#include <optional>
 #include <string_view>
 
 namespace vdbseg {
@@ -17,8 +18,17 @@ namespace vdbseg {
 /// @throw Error for a link that cannot be read or a loop of links
 std::filesystem::path linkTarget(const std::filesystem::path& path);
 
+/// @brief The descriptor @a path names by the conventions of /dev and /proc
+///        (/dev/stdout, /dev/stderr, /dev/fd/N, /proc/self/fd/N, spelled so),
+///        whether it is open or not. Such an output is written into that
+///        descriptor as it is: followed as the link it is, a rename would
+///        replace the file the shell redirected into (losing what `>>`
+///        appends to), or recreate one deleted meanwhile.
+std::optional<int> namedDescriptor(const std::filesystem::path& path);
+
 /// @brief True when @a path (through its links) is a device, a FIFO or a
-///        socket: something a rename must not replace.
+///        socket, or names a descriptor (namedDescriptor()): something a
+///        rename must not replace.
 bool isDeviceOrPipe(const std::filesystem::path& path);
 
 /// @brief One output file made under a temporary name and put in place by
@@ -29,9 +39,10 @@ bool isDeviceOrPipe(const std::filesystem::path& path);
 /// The temporary lives beside the target (rename() is then atomic), under a
 /// short name of its own. A symbolic link is written through: the file it
 /// names is replaced or created, the link stays. A device or a FIFO (such as
-/// /dev/null, or /dev/stdout on a pipe) is never replaced: the content is
-/// made in a regular file of the temporary folder (writers that seek need
-/// one) and copied into it by commit(), every write checked.
+/// /dev/null) is never replaced, nor is /dev/stdout or another named
+/// descriptor: the content is made in a regular file of the temporary folder
+/// (writers that seek need one) and copied into it, or into the descriptor,
+/// by commit(), every write checked.
 class StagedFile
 {
 public:
@@ -50,14 +61,17 @@ public:
     bool copiesIntoADevice() const { return mCopyInto; }
     /// @brief Renames (or copies) the content into place.
     /// @param interrupter  asked every 20 ms while a FIFO has no reader, so
-    ///                     that a stop ends the wait (a FIFO whose reader is
+    ///                     that a stop ends the wait, and when a signal
+    ///                     interrupts a write into a reader that does not
+    ///                     read (otherwise a FIFO or pipe whose reader is
     ///                     there is written whole); may be null (the open then
     ///                     blocks until a reader comes or a signal interrupts
-    ///                     it)
+    ///                     it, and interrupted writes are resumed)
     /// @throw InterruptedError when @a interrupter asks to stop while the
     ///        FIFO has no reader (nothing was written into it)
-    /// @throw Error when the rename or the copy fails; the temporary is then
-    ///        removed by the destructor
+    /// @throw Error when the rename or the copy fails, or a stop came while a
+    ///        reader was not reading (the message says how many bytes it
+    ///        got); the temporary is then removed by the destructor
     void commit(Interrupter* interrupter = nullptr);
 
 private:

@@ -75,7 +75,8 @@ struct PointCloudFileInfo
 
 /// @brief Reads the point cloud in @a path.
 ///
-/// The whole file is mapped into memory and parsed in one pass; every count
+/// The whole file is read into memory (it is held there, its size in bytes,
+/// while it is parsed) and parsed in one pass; every count
 /// a header declares is checked against the file size before anything is
 /// allocated. The result passed validatePointCloud().
 ///

@@ -13,8 +13,10 @@
 #include <filesystem>
 #include <iostream>
 #include <new>
+#include <optional>
 #include <sstream>
 
+#include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -139,6 +141,14 @@ void checkWritableOutput(const std::filesystem::path& path)
 {
     std::error_code error;
     if (std::filesystem::is_directory(path, error)) throw Error(path.string() + ": is a folder");
+    // A descriptor is written as it is open: whether the file it leads to
+    // may be written says nothing (/dev/fd/0 open for reading).
+    if (const std::optional<int> descriptor = namedDescriptor(path)) {
+        const int flags = ::fcntl(*descriptor, F_GETFL);
+        if (flags < 0) throw Error(path.string() + ": cannot write (" + std::strerror(errno) + ")");
+        if ((flags & O_ACCMODE) == O_RDONLY) throw Error(path.string() + ": cannot write (open for reading only)");
+        return;
+    }
     // A device or a pipe is written by a copy into it (StagedFile), not in
     // its folder.
     if (isDeviceOrPipe(path)) {

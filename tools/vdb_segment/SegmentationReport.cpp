@@ -8,11 +8,9 @@
 #include <vdbseg/Render.h>
 #include <vdbseg/WritePointCloud.h>
 
-#include <cerrno>
 #include <charconv>
 #include <chrono>
 #include <cstdio>
-#include <cstring>
 #include <fstream>
 #include <map>
 #include <memory>
@@ -21,7 +19,6 @@
 #include <string_view>
 #include <type_traits>
 
-#include <unistd.h>
 
 namespace vdbseg::cli {
 
