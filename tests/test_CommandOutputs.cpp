@@ -14,6 +14,7 @@
 #include <vector>
 
 #include <sys/stat.h>
+#include <sys/wait.h>
 
 namespace {
 
@@ -54,6 +55,24 @@ TEST(CommandOutputs, AnUnwritableOutputIsRefusedBeforeAnyWork)
         EXPECT_EQ(run.err.find(" s\n"), std::string::npos) << c.args[0] << "\n" << run.err;
         EXPECT_FALSE(fs::exists(missing));
     }
+}
+
+TEST(CommandOutputs, ANamedDescriptorIsCheckedByItsOpenMode)
+{
+    // /dev/fd/0 on a writable file, opened for reading: the file's own
+    // permissions said "writable", and the run failed after its work.
+    const TempDir dir;
+    const fs::path input = dir.file("input.txt"), err = dir.file("err.txt");
+    vdbseg::test::writeFileBytes(input, "x\n");
+    const std::string command = vdbseg::test::cliPath() + " generate cube -o /dev/fd/0 < '" +
+                                input.string() + "' 2> '" + err.string() + "'";
+    const int status = std::system(command.c_str());
+    ASSERT_TRUE(WIFEXITED(status));
+    EXPECT_EQ(WEXITSTATUS(status), 1);
+    const std::string message = vdbseg::test::readFileBytes(err);
+    EXPECT_NE(message.find("/dev/fd/0: cannot write (open for reading only)"), std::string::npos) << message;
+    EXPECT_EQ(message.find(" s\n"), std::string::npos) << message; // before any work
+    EXPECT_EQ(vdbseg::test::readFileBytes(input), "x\n");
 }
 
 TEST(CommandOutputs, DevStdoutIntoAFileKeepsTheShellsRedirection)
