@@ -297,6 +297,13 @@ bool ConsoleInterrupter::wasInterrupted(int percent)
     return stopRequested();
 }
 
+std::optional<std::string> standardOutputFailure()
+{
+    std::cout.flush();
+    if (std::fflush(stdout) == 0 && !std::ferror(stdout) && std::cout) return std::nullopt;
+    return std::string("cannot write to the standard output (") + std::strerror(errno) + ")";
+}
+
 std::string printable(std::string text)
 {
     for (char& c : text) {
@@ -321,11 +328,8 @@ int runReportingErrors(const std::string& command, const std::function<void()>& 
     };
     try {
         body();
-        // What went to stdout (info's, eval's JSON) must have arrived: a full
-        // disk or device would otherwise pass unnoticed.
-        std::cout.flush();
-        if (std::fflush(stdout) != 0 || std::ferror(stdout) || !std::cout) {
-            std::cerr << prefix << "cannot write to the standard output (" << std::strerror(errno) << ")\n";
+        if (const std::optional<std::string> failure = standardOutputFailure()) {
+            std::cerr << prefix << *failure << '\n';
             return kExitFailure;
         }
         if (stopRequested()) {

@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -119,6 +120,11 @@ void installSignalHandlers();
 /// @brief @a text with every control character (a NUL, the escape that
 ///        starts a terminal sequence) as '?', for a message on a terminal.
 std::string printable(std::string text);
+
+/// @brief Flushes the standard output and says why it failed, if it did:
+///        what a command printed there (info's, eval's JSON, --help) must
+///        have arrived, or a full device would pass unnoticed.
+std::optional<std::string> standardOutputFailure();
 
 /// @brief True once SIGINT, SIGTERM or SIGHUP arrived.
 bool stopRequested();

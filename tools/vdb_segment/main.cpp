@@ -9,9 +9,9 @@
 
 #include <openvdb/openvdb.h>
 
-#include <cerrno>
-#include <cstring>
 #include <iostream>
+#include <optional>
+#include <string>
 
 int main(int argc, char** argv)
 {
@@ -44,8 +44,8 @@ int main(int argc, char** argv)
         // --help and --version are "errors" with exit code 0 in CLI11.
         const int code = tool.exit(e);
         if (code != 0) return kExitUsage;
-        if (!(std::cout << std::flush)) {
-            std::cerr << "vdb_segment: cannot write to the standard output (" << std::strerror(errno) << ")\n";
+        if (const std::optional<std::string> failure = standardOutputFailure()) {
+            std::cerr << "vdb_segment: " << *failure << '\n';
             return kExitFailure;
         }
         return kExitSuccess;
