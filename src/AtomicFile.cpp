@@ -2,6 +2,8 @@
 
 #include <vdbseg/Error.h>
 
+#include "CannotWrite.h"
+
 #include <atomic>
 #include <charconv>
 #include <cerrno>
@@ -39,24 +41,19 @@ fs::path temporaryIn(const fs::path& folder)
     return folder / (".vdbseg-" + std::to_string(::getpid()) + "-" + std::to_string(counter++) + ".tmp");
 }
 
-Error cannotWrite(const fs::path& named, int error)
-{
-    return Error(named.string() + ": cannot write (" + std::strerror(error) + ")");
-}
-
 /// Opens the device or pipe @a to for writing. A FIFO is opened without
 /// blocking and, while it has no reader, tried again every 20 ms with
 /// @a interrupter asked in between: a blocking open() ends on a stop signal
 /// only if the signal arrives during the call, so a stop requested just
 /// before it would be missed. Without an interrupter the open blocks (a
 /// signal during it still ends it, as EINTR).
-int openForCopy(const fs::path& to, const fs::path& named, Interrupter* interrupter)
+int openForCopy(const fs::path& to, Interrupter* interrupter)
 {
     struct stat status {};
     const bool fifo = ::stat(to.c_str(), &status) == 0 && S_ISFIFO(status.st_mode);
     if (!fifo || !interrupter) {
         const int descriptor = ::open(to.c_str(), O_WRONLY | O_TRUNC | O_CLOEXEC);
-        if (descriptor < 0) throw cannotWrite(named, errno);
+        if (descriptor < 0) throw detail::cannotWrite(to, errno);
         return descriptor;
     }
     for (;;) {
@@ -66,11 +63,11 @@ int openForCopy(const fs::path& to, const fs::path& named, Interrupter* interrup
             if (flags < 0 || ::fcntl(descriptor, F_SETFL, flags & ~O_NONBLOCK) < 0) {
                 const int error = errno;
                 ::close(descriptor);
-                throw cannotWrite(named, error);
+                throw detail::cannotWrite(to, error);
             }
             return descriptor;
         }
-        if (errno != ENXIO && errno != EINTR) throw cannotWrite(named, errno); // ENXIO: no reader yet
+        if (errno != ENXIO && errno != EINTR) throw detail::cannotWrite(to, errno); // ENXIO: no reader yet
         // Only now: a stop in the write stage does not cut short an output
         // whose reader is there.
         checkInterrupt(interrupter);
@@ -138,11 +135,11 @@ void copyInto(const fs::path& from, int descriptor, const fs::path& named, Inter
             }
             if (written < 0 && (errno == EAGAIN || errno == EWOULDBLOCK)) {
                 pollfd ready{descriptor, POLLOUT, 0};
-                if (::poll(&ready, 1, -1) < 0 && errno != EINTR) throw cannotWrite(named, errno);
+                if (::poll(&ready, 1, -1) < 0 && errno != EINTR) throw detail::cannotWrite(named, errno);
                 stopIfAsked();
                 continue;
             }
-            if (written < 0) throw cannotWrite(named, errno);
+            if (written < 0) throw detail::cannotWrite(named, errno);
             next += written;
             left -= static_cast<std::size_t>(written);
             copied += static_cast<std::size_t>(written);
@@ -265,14 +262,14 @@ void StagedFile::commit(Interrupter* interrupter)
         if (const std::optional<int> named = namedDescriptor(mPath)) {
             copyInto(mTemporary, *named, mPath, interrupter);
         } else {
-            const int descriptor = openForCopy(mPath, mPath, interrupter);
+            const int descriptor = openForCopy(mPath, interrupter);
             try {
                 copyInto(mTemporary, descriptor, mPath, interrupter);
             } catch (...) {
                 ::close(descriptor);
                 throw;
             }
-            if (::close(descriptor) != 0) throw cannotWrite(mPath, errno);
+            if (::close(descriptor) != 0) throw detail::cannotWrite(mPath, errno);
         }
         std::error_code ignored;
         fs::remove(mTemporary, ignored);
@@ -301,11 +298,11 @@ void writeBytesAtomically(const fs::path& path, std::string_view bytes)
 {
     writeFileAtomically(path, [&](const fs::path& temporary) {
         std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
-        if (!out) throw cannotWrite(path, errno);
+        if (!out) throw detail::cannotWrite(path, errno);
         out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
         // The last buffer reaches the file at close(): a full disk shows there.
         out.close();
-        if (!out) throw cannotWrite(path, errno);
+        if (!out) throw detail::cannotWrite(path, errno);
     });
 }
 

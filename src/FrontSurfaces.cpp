@@ -3,11 +3,11 @@
 #include <vdbseg/AtomicFile.h>
 #include <vdbseg/Error.h>
 
+#include "CannotWrite.h"
+
 #include <openvdb/tools/TopologyToLevelSet.h>
 #include <openvdb/tools/VolumeToMesh.h>
 
-#include <cerrno>
-#include <cstring>
 #include <fstream>
 
 namespace vdbseg {
@@ -52,7 +52,7 @@ void writeMeshObj(const TriangleMesh& mesh, const std::filesystem::path& path)
 {
     writeFileAtomically(path, [&mesh, &path](const std::filesystem::path& temporary) {
         std::ofstream out(temporary);
-        if (!out) throw Error(path.string() + ": cannot write (" + std::strerror(errno) + ")");
+        if (!out) throw detail::cannotWrite(path);
         out << "# vdbseg front region: " << mesh.vertices.size() << " vertices, "
             << mesh.triangles.size() << " triangles\n";
         for (const Eigen::Vector3f& v : mesh.vertices) {
@@ -63,7 +63,7 @@ void writeMeshObj(const TriangleMesh& mesh, const std::filesystem::path& path)
         }
         // The last buffer reaches the file at close(): a full disk shows there.
         out.close();
-        if (!out) throw Error(path.string() + ": cannot write (" + std::strerror(errno) + ")");
+        if (!out) throw detail::cannotWrite(path);
     });
 }
 

@@ -4,14 +4,14 @@
 #include <vdbseg/Error.h>
 #include <vdbseg/FrontSurfaces.h>
 
+#include "CannotWrite.h"
+
 #include <openvdb/io/Archive.h>
 #include <openvdb/points/PointConversion.h>
 #include <openvdb/points/PointDataGrid.h>
 #include <openvdb/tools/PointIndexGrid.h>
 
-#include <cerrno>
 #include <cstdio>
-#include <cstring>
 #include <fstream>
 
 namespace vdbseg {
@@ -106,14 +106,14 @@ void writeSegmentationVdb(const std::filesystem::path& path, const SegmentationR
     }
     writeFileAtomically(path, [&](const std::filesystem::path& temporary) {
         std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
-        if (!out) throw Error(path.string() + ": cannot write (" + std::strerror(errno) + ")");
+        if (!out) throw detail::cannotWrite(path);
         try {
             CheckedVdbArchive().write(out, grids, fileMetadata);
         } catch (const openvdb::Exception& e) {
             throw Error(path.string() + ": cannot write the VDB file (" + e.what() + ")");
         }
         out.close();
-        if (!out) throw Error(path.string() + ": cannot write (" + std::strerror(errno) + ")");
+        if (!out) throw detail::cannotWrite(path);
     });
 }
 

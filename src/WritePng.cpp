@@ -4,11 +4,11 @@
 #include <vdbseg/AtomicFile.h>
 #include <vdbseg/Error.h>
 
+#include "CannotWrite.h"
+
 #include <png.h>
 
-#include <cerrno>
 #include <cstdio>
-#include <cstring>
 #include <string>
 
 namespace vdbseg {
@@ -79,13 +79,13 @@ void writePng(const RgbImage& image, const std::filesystem::path& path)
     writeFileAtomically(path, [&](const std::filesystem::path& temporary) {
         std::FILE* file = std::fopen(temporary.c_str(), "wb");
         if (file == nullptr) {
-            throw Error(path.string() + ": cannot write (" + std::strerror(errno) + ")");
+            throw detail::cannotWrite(path);
         }
         PngFailure failure{};
         const bool written = writePngStream(file, image, &failure);
         const bool closed = std::fclose(file) == 0;
         if (!written) throw Error(path.string() + ": cannot write PNG (" + failure.message + ")");
-        if (!closed) throw Error(path.string() + ": cannot write (" + std::strerror(errno) + ")");
+        if (!closed) throw detail::cannotWrite(path);
     });
 }
 

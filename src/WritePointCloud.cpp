@@ -4,11 +4,12 @@
 #include <vdbseg/Error.h>
 #include <vdbseg/Version.h>
 
+#include "CannotWrite.h"
+
 #include "io/ReaderSupport.h"
 
 #include <algorithm>
 #include <cctype>
-#include <cerrno>
 #include <charconv>
 #include <cstring>
 #include <fstream>
@@ -134,7 +135,7 @@ void writePly(const PointCloud& cloud, const fs::path& path, const PlyWriteOptio
 
     writeFileAtomically(path, [&](const fs::path& temporary) {
         std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
-        if (!out) throw Error(path.string() + ": cannot write (" + std::strerror(errno) + ")");
+        if (!out) throw detail::cannotWrite(path);
         out.write(headerText.data(), static_cast<std::streamsize>(headerText.size()));
 
         if (options.encoding == PlyEncoding::BinaryLittleEndian) {
@@ -169,7 +170,7 @@ void writePly(const PointCloud& cloud, const fs::path& path, const PlyWriteOptio
             });
         }
         out.close();
-        if (!out) throw Error(path.string() + ": cannot write (" + std::strerror(errno) + ")");
+        if (!out) throw detail::cannotWrite(path);
     });
 }
 
